@@ -1,0 +1,44 @@
+# One service per process (DESIGN.md section 2) plus a test profile.
+#   docker-compose -f docker/compose.yaml up orchestrator      # runs the CI Poiseuille case
+#   docker-compose -f docker/compose.yaml run --rm test        # the test suite in the image
+# Results land in results/ at the repository root.
+
+x-bdl: &bdl
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+  image: bdl:latest
+  networks: [bdl]
+
+services:
+  lbm:
+    <<: *bdl
+    command: ["lbm_server", "--bind", "tcp://0.0.0.0:5555"]
+
+  dem:
+    <<: *bdl
+    command: ["dem_adapter", "--backend", "native", "--bind", "tcp://0.0.0.0:5556"]
+
+  orchestrator:
+    <<: *bdl
+    command:
+      - orchestrator
+      - run
+      - /opt/bdl/cases/ci/poiseuille.yaml
+      - --lbm
+      - tcp://lbm:5555
+      - --dem
+      - tcp://dem:5556
+      - --out
+      - /results/poiseuille
+    depends_on: [lbm, dem]
+    volumes:
+      - ../results:/results
+
+  test:
+    <<: *bdl
+    profiles: [test]
+    command: ["ctest", "--test-dir", "/opt/bdl/build", "-j2", "--output-on-failure"]
+
+networks:
+  bdl: {}

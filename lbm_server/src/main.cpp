@@ -1,0 +1,43 @@
+// lbm_server --bind ENDPOINT: serves bdl.v1 LBM requests until Shutdown,
+// SIGINT or SIGTERM.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <cstdio>
+
+#include "bdl/lbm/service.hpp"
+#include "bdl/protocol/transport.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;  // the only thing a signal handler may touch
+extern "C" void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bdl lattice Boltzmann server (D2Q9, immersed moving boundary)"};
+  std::string bind;
+  std::string level = "info";
+  app.add_option("--bind", bind, "ZeroMQ endpoint to bind, e.g. ipc:///tmp/lbm.sock or tcp://127.0.0.1:5555")
+      ->required();
+  app.add_option("--log-level", level, "trace | debug | info | warn | error")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(level));
+  spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [lbm_server] [%l] %v");
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    bdl::protocol::Context context;
+    bdl::protocol::Server server(context, bind, {.name = "lbm_server"});
+    spdlog::info("listening on {}", server.endpoint());
+    bdl::lbm::Service service;
+    server.serve([&](const bdl::v1::Request& req, bdl::v1::Reply& rep) { return service.handle(req, rep); },
+                 [] { return g_stop != 0; });
+    spdlog::info(g_stop ? "stopped by signal" : "done");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lbm_server: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

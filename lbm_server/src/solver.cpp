@@ -1,0 +1,606 @@
+#include "bdl/lbm/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+
+#include "bdl/lbm/coverage.hpp"
+#include "d2q9.hpp"
+
+namespace bdl::lbm {
+
+using d2q9::ex;
+using d2q9::ey;
+using d2q9::opp;
+using d2q9::Q;
+
+namespace {
+
+struct Entry {
+  std::uint32_t cell;      // wrapped lattice index
+  std::uint32_t particle;  // position in the batch
+  double gamma;            // coverage of this cell by this particle
+  double rx, ry;           // lever from the particle centroid to the cell centre, cells
+};
+
+struct HydraulicShape {
+  std::vector<Point> vertices;  // cells, body frame, scaled by the multiplier
+  double radius = 0;            // cells, for discs
+};
+
+// Per-step reductions of the sweep.
+struct Sums {
+  double max_u2 = 0;
+  double mass = 0;
+};
+
+}  // namespace
+
+struct Solver::Impl {
+  SolverParams p;
+  Units units;
+  int nx = 0, ny = 0;
+  std::size_t n_cells = 0;
+  std::vector<double> fa, fb;  // q-major: f[q * n_cells + cell], post-collision
+  bool a_is_current = true;
+  d2q9::Relax relax{};
+  bool has_force = false;
+
+  // Immersed boundary state. gamma/B/us are dense so the kernel can read them
+  // by index; only cells in `touched` are nonzero.
+  std::vector<double> gamma, weight, usx, usy, mom_x, mom_y;
+  std::vector<std::uint8_t> solid_mask;
+  std::vector<std::uint32_t> touched;
+  std::vector<Entry> entries;
+  std::vector<CellCoverage> coverage;
+  std::vector<Point> lab_vertices;
+  Rasteriser rasteriser;
+  std::unordered_map<std::uint32_t, HydraulicShape> shapes;
+
+  struct PressureNodes {
+    std::string name;
+    std::vector<std::uint32_t> nodes;
+    // Inward neighbour of each node for nodes on an open lattice edge (a
+    // channel's inlet or outlet line), or the node itself elsewhere.
+    std::vector<std::uint32_t> from;
+    double rho_lu;
+  };
+  std::vector<PressureNodes> pressure;
+  std::vector<std::uint32_t> ring;  // cells on the lattice edge: general streaming
+
+  std::uint64_t steps = 0;
+  Sums last{};
+
+  explicit Impl(const SolverParams& params);
+
+  double* current() { return a_is_current ? fa.data() : fb.data(); }
+  const double* current() const { return a_is_current ? fa.data() : fb.data(); }
+  const double* previous() const { return a_is_current ? fb.data() : fa.data(); }
+
+  void map_particles(const ParticleView& pv);
+  void clear_particles();
+  void sweep(bool psm);
+  template <bool kTrt, bool kForce, bool kPsm, d2q9::Op kOp>
+  Sums sweep_impl(const double* src, double* dst);
+  template <bool kTrt, bool kForce, bool kPsm, d2q9::Op kOp>
+  void row_span(const double* src, double* dst, int j, int ia, int ib, Sums& s);
+  template <bool kTrt, bool kForce, bool kPsm, d2q9::Op kOp>
+  void edge_node(const double* src, double* dst, std::uint32_t n, Sums& s);
+  void apply_pressure(double* f);
+  void forces(const ParticleView& pv, const ForceView& out) const;
+};
+
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+}  // namespace
+
+Solver::Impl::Impl(const SolverParams& params) : p(params) {
+  require(p.spacing_m > 0, "lbm: spacing must be > 0");
+  require(p.tau > 0.5, "lbm: tau must be > 1/2 (got " + std::to_string(p.tau) + ")");
+  require(p.viscosity_m2_s > 0, "lbm: viscosity must be > 0");
+  require(p.density_kg_m3 > 0, "lbm: density must be > 0");
+  require(p.depth_m > 0, "lbm: depth must be > 0");
+  require(p.hydraulic_radius_multiplier > 0 && p.hydraulic_radius_multiplier <= 1.0,
+          "lbm: hydraulic radius multiplier must be in (0, 1]");
+  require(p.threads >= 1, "lbm: threads must be >= 1");
+  units = Units::from(p.spacing_m, p.tau, p.viscosity_m2_s, p.density_kg_m3, p.depth_m);
+  const double wx = (p.domain.x_max - p.domain.x_min) / p.spacing_m;
+  const double wy = (p.domain.y_max - p.domain.y_min) / p.spacing_m;
+  nx = static_cast<int>(std::lround(wx));
+  ny = static_cast<int>(std::lround(wy));
+  require(nx >= 3 && ny >= 3, "lbm: the domain must span at least 3 x 3 cells (got " +
+                                  std::to_string(nx) + " x " + std::to_string(ny) + ")");
+  require(std::abs(wx - nx) < 1e-6 && std::abs(wy - ny) < 1e-6,
+          "lbm: the domain size must be a whole number of cells");
+  require(static_cast<double>(nx) * ny < 4.0e9, "lbm: lattice too large");
+  const auto side = [&](Side s) { return p.walls[static_cast<int>(s)]; };
+  require(!(p.periodic_x && (side(Side::x_min) || side(Side::x_max))),
+          "lbm: x cannot be periodic and walled");
+  require(!(p.periodic_y && (side(Side::y_min) || side(Side::y_max))),
+          "lbm: y cannot be periodic and walled");
+  n_cells = static_cast<std::size_t>(nx) * ny;
+
+  relax.omega_plus = 1.0 / p.tau;
+  if (p.collision == Collision::trt) {
+    // Magic parameter Lambda = (tau+ - 1/2)(tau- - 1/2) = 3/16.
+    const double tau_minus = 0.5 + (3.0 / 16.0) / (p.tau - 0.5);
+    relax.omega_minus = 1.0 / tau_minus;
+  } else {
+    relax.omega_minus = relax.omega_plus;
+  }
+  relax.fx = units.force_density_to_lattice(p.body_force_n_m3[0]);
+  relax.fy = units.force_density_to_lattice(p.body_force_n_m3[1]);
+  has_force = relax.fx != 0.0 || relax.fy != 0.0;
+
+  fa.assign(Q * n_cells, 0.0);
+  for (int q = 0; q < Q; ++q) {
+    std::fill_n(fa.begin() + static_cast<std::ptrdiff_t>(q * n_cells), n_cells, d2q9::w[q]);
+  }
+  fb = fa;
+
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      if (i == 0 || j == 0 || i == nx - 1 || j == ny - 1) {
+        ring.push_back(static_cast<std::uint32_t>(i + nx * j));
+      }
+    }
+  }
+
+  const double h = p.spacing_m;
+  const double tol = 1e-9 * h;
+  for (const auto& r : p.pressure_regions) {
+    require(!r.name.empty(), "lbm: a pressure region needs a name");
+    PressureNodes pn{r.name, {}, {}, units.gauge_pressure_to_density_lattice(r.pressure_pa)};
+    const bool open_x = !p.periodic_x, open_y = !p.periodic_y;
+    for (int j = 0; j < ny; ++j) {
+      const double y = p.domain.y_min + (j + 0.5) * h;
+      for (int i = 0; i < nx; ++i) {
+        const double x = p.domain.x_min + (i + 0.5) * h;
+        const bool inside = x >= r.box.x_min - tol && x <= r.box.x_max + tol &&
+                            y >= r.box.y_min - tol && y <= r.box.y_max + tol;
+        if (inside == r.frame) continue;
+        const auto n = static_cast<std::uint32_t>(i + nx * j);
+        std::uint32_t from = n;
+        if (open_x && i == 0 && !side(Side::x_min)) from = n + 1;
+        else if (open_x && i == nx - 1 && !side(Side::x_max)) from = n - 1;
+        else if (open_y && j == 0 && !side(Side::y_min)) from = n + static_cast<std::uint32_t>(nx);
+        else if (open_y && j == ny - 1 && !side(Side::y_max)) from = n - static_cast<std::uint32_t>(nx);
+        pn.nodes.push_back(n);
+        pn.from.push_back(from);
+      }
+    }
+    require(!pn.nodes.empty(), "lbm: pressure region '" + r.name + "' holds no lattice node");
+    pressure.push_back(std::move(pn));
+  }
+}
+
+void Solver::Impl::clear_particles() {
+  for (auto n : touched) {
+    gamma[n] = weight[n] = usx[n] = usy[n] = mom_x[n] = mom_y[n] = 0.0;
+    solid_mask[n] = 0;
+  }
+  touched.clear();
+  entries.clear();
+}
+
+void Solver::Impl::map_particles(const ParticleView& pv) {
+  if (gamma.empty()) {
+    for (auto* v : {&gamma, &weight, &usx, &usy, &mom_x, &mom_y}) v->assign(n_cells, 0.0);
+    solid_mask.assign(n_cells, 0);
+  }
+  clear_particles();
+  const double h = p.spacing_m;
+  const double x0 = p.domain.x_min, y0 = p.domain.y_min;
+  const double inv_c = 1.0 / units.c();
+  for (std::size_t k = 0; k < pv.size(); ++k) {
+    const auto it = shapes.find(pv.shape[k]);
+    if (it == shapes.end()) {
+      throw std::invalid_argument("lbm: particle " + std::to_string(pv.id[k]) +
+                                  " refers to unregistered shape " + std::to_string(pv.shape[k]));
+    }
+    const HydraulicShape& s = it->second;
+    const double xc = (pv.x[k] - x0) / h, yc = (pv.y[k] - y0) / h;
+    coverage.clear();
+    if (s.vertices.empty()) {
+      rasteriser.disc(xc, yc, s.radius, coverage);
+    } else {
+      const double c = std::cos(pv.angle[k]), sn = std::sin(pv.angle[k]);
+      lab_vertices.resize(s.vertices.size());
+      for (std::size_t v = 0; v < s.vertices.size(); ++v) {
+        const Point b = s.vertices[v];
+        lab_vertices[v] = {xc + c * b.x - sn * b.y, yc + sn * b.x + c * b.y};
+      }
+      rasteriser.polygon(lab_vertices, coverage);
+    }
+    for (const auto& cc : coverage) {
+      int i = cc.i, j = cc.j;
+      if (p.periodic_x) i = ((i % nx) + nx) % nx;
+      if (p.periodic_y) j = ((j % ny) + ny) % ny;
+      if (i < 0 || j < 0 || i >= nx || j >= ny) continue;
+      const auto n = static_cast<std::uint32_t>(i + nx * j);
+      const double rx = cc.i + 0.5 - xc, ry = cc.j + 0.5 - yc;
+      // Surface velocity u_s = v + omega x r at the cell centre, lattice units.
+      const double ux = (pv.vx[k] - pv.omega[k] * ry * h) * inv_c;
+      const double uy = (pv.vy[k] + pv.omega[k] * rx * h) * inv_c;
+      if (gamma[n] == 0.0) {
+        touched.push_back(n);
+        solid_mask[n] = 1;
+      }
+      gamma[n] += cc.fraction;
+      usx[n] += cc.fraction * ux;
+      usy[n] += cc.fraction * uy;
+      entries.push_back({n, static_cast<std::uint32_t>(k), cc.fraction, rx, ry});
+    }
+  }
+  const double tm = p.tau - 0.5;
+  for (auto n : touched) {
+    // Overlapping shapes share a cell: their coverage-weighted mean velocity
+    // moves the solid, and each gets the share of the force of its coverage.
+    usx[n] /= gamma[n];
+    usy[n] /= gamma[n];
+    const double g = std::min(gamma[n], 1.0);
+    weight[n] = p.weighting == Weighting::b1 ? g * tm / ((1.0 - g) + tm) : g;
+  }
+}
+
+template <bool kTrt, bool kForce, bool kPsm, d2q9::Op kOp>
+void Solver::Impl::row_span(const double* src, double* dst, int j, int ia, int ib, Sums& s) {
+  const std::ptrdiff_t N = static_cast<std::ptrdiff_t>(n_cells);
+  const double* sq[Q];
+  double* dq[Q];
+  for (int q = 0; q < Q; ++q) {
+    sq[q] = src + q * N - (ex[q] + static_cast<std::ptrdiff_t>(nx) * ey[q]);
+    dq[q] = dst + q * N;
+  }
+  const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(nx) * j;
+  const double* B = weight.data();
+  const double* ux_s = usx.data();
+  const double* uy_s = usy.data();
+  double* mx = mom_x.data();
+  double* my = mom_y.data();
+  double max_u2 = s.max_u2, mass = s.mass;
+#pragma omp simd reduction(max : max_u2) reduction(+ : mass)
+  for (int i = ia; i < ib; ++i) {
+    const std::ptrdiff_t n = row + i;
+    double f[Q];
+    for (int q = 0; q < Q; ++q) f[q] = sq[q][n];
+    d2q9::NodeOut o;
+    if constexpr (kPsm) {
+      o = d2q9::collide<kTrt, kForce, true, kOp>(f, relax, B[n], ux_s[n], uy_s[n]);
+      mx[n] = o.mx;
+      my[n] = o.my;
+    } else {
+      o = d2q9::collide<kTrt, kForce, false, kOp>(f, relax, 0.0, 0.0, 0.0);
+    }
+    for (int q = 0; q < Q; ++q) dq[q][n] = f[q];
+    max_u2 = std::max(max_u2, o.ux * o.ux + o.uy * o.uy);
+    mass += o.rho;
+  }
+  s.max_u2 = max_u2;
+  s.mass = mass;
+}
+
+template <bool kTrt, bool kForce, bool kPsm, d2q9::Op kOp>
+void Solver::Impl::edge_node(const double* src, double* dst, std::uint32_t n, Sums& s) {
+  const int i = static_cast<int>(n % nx), j = static_cast<int>(n / nx);
+  const auto& w = p.walls;
+  double f[Q];
+  for (int q = 0; q < Q; ++q) {
+    int si = i - ex[q], sj = j - ey[q];
+    const bool out_lo_x = si < 0, out_hi_x = si >= nx, out_lo_y = sj < 0, out_hi_y = sj >= ny;
+    // Half-way bounce-back: what left towards a wall comes back reversed.
+    if ((out_lo_x && w[0]) || (out_hi_x && w[1]) || (out_lo_y && w[2]) || (out_hi_y && w[3])) {
+      f[q] = src[opp[q] * n_cells + n];
+      continue;
+    }
+    bool open = false;
+    if (out_lo_x || out_hi_x) {
+      if (p.periodic_x) si = (si + nx) % nx; else open = true;
+    }
+    if (out_lo_y || out_hi_y) {
+      if (p.periodic_y) sj = (sj + ny) % ny; else open = true;
+    }
+    // An open side (neither wall nor periodic) copies the node's own
+    // population: zero gradient, meant to lie under a pressure region.
+    const std::size_t from = open ? n : static_cast<std::size_t>(si + nx * sj);
+    f[q] = src[q * n_cells + from];
+  }
+  d2q9::NodeOut o;
+  if (kPsm && solid_mask[n]) {
+    o = d2q9::collide<kTrt, kForce, true, kOp>(f, relax, weight[n], usx[n], usy[n]);
+    mom_x[n] = o.mx;
+    mom_y[n] = o.my;
+  } else {
+    o = d2q9::collide<kTrt, kForce, false, kOp>(f, relax, 0.0, 0.0, 0.0);
+  }
+  for (int q = 0; q < Q; ++q) dst[q * n_cells + n] = f[q];
+  s.max_u2 = std::max(s.max_u2, o.ux * o.ux + o.uy * o.uy);
+  s.mass += o.rho;
+}
+
+template <bool kTrt, bool kForce, bool kPsm, d2q9::Op kOp>
+Sums Solver::Impl::sweep_impl(const double* src, double* dst) {
+  double max_u2 = 0, mass = 0;
+  const int threads = p.threads;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1) \
+    reduction(max : max_u2) reduction(+ : mass)
+  for (int j = 1; j < ny - 1; ++j) {
+    Sums s{};
+    if constexpr (kPsm) {
+      // Split the row into runs of fluid and of particle-touched cells so
+      // that only touched cells carry the solid term.
+      const std::uint8_t* m = solid_mask.data() + static_cast<std::size_t>(nx) * j;
+      int i = 1;
+      while (i < nx - 1) {
+        int e = i;
+        const std::uint8_t kind = m[i];
+        while (e < nx - 1 && m[e] == kind) ++e;
+        if (kind) {
+          row_span<kTrt, kForce, true, kOp>(src, dst, j, i, e, s);
+        } else {
+          row_span<kTrt, kForce, false, kOp>(src, dst, j, i, e, s);
+        }
+        i = e;
+      }
+    } else {
+      row_span<kTrt, kForce, false, kOp>(src, dst, j, 1, nx - 1, s);
+    }
+    max_u2 = std::max(max_u2, s.max_u2);
+    mass += s.mass;
+  }
+  Sums s{max_u2, mass};
+  for (auto n : ring) edge_node<kTrt, kForce, kPsm, kOp>(src, dst, n, s);
+  return s;
+}
+
+void Solver::Impl::sweep(bool psm) {
+  const double* src = current();
+  double* dst = a_is_current ? fb.data() : fa.data();
+  const bool trt = p.collision == Collision::trt;
+  using d2q9::Op;
+  auto run = [&]<bool kTrt, bool kForce>() {
+    if (!psm) return sweep_impl<kTrt, kForce, false, Op::sc1>(src, dst);
+    switch (p.solid_operator) {
+      case SolidOperator::sc2: return sweep_impl<kTrt, kForce, true, Op::sc2>(src, dst);
+      case SolidOperator::sc3: return sweep_impl<kTrt, kForce, true, Op::sc3>(src, dst);
+      case SolidOperator::sc1: break;
+    }
+    return sweep_impl<kTrt, kForce, true, Op::sc1>(src, dst);
+  };
+  if (trt) {
+    last = has_force ? run.template operator()<true, true>() : run.template operator()<true, false>();
+  } else {
+    last = has_force ? run.template operator()<false, true>() : run.template operator()<false, false>();
+  }
+  apply_pressure(dst);
+  a_is_current = !a_is_current;
+  ++steps;
+}
+
+void Solver::Impl::apply_pressure(double* f) {
+  const std::size_t N = n_cells;
+  for (const auto& region : pressure) {
+    for (std::size_t k = 0; k < region.nodes.size(); ++k) {
+      const std::size_t n = region.nodes[k], m = region.from[k];
+      double rho = 0, jx = 0, jy = 0;
+      for (int q = 0; q < Q; ++q) {
+        const double v = f[q * N + m];
+        rho += v;
+        jx += ex[q] * v;
+        jy += ey[q] * v;
+      }
+      const double ux = jx / rho, uy = jy / rho;
+      double feq[Q];
+      d2q9::equilibrium(region.rho_lu, ux, uy, feq);
+      if (m == n) {
+        // Inside the lattice (a reservoir such as the TWHC cavity or frame):
+        // the equilibrium of the prescribed density and the local velocity.
+        for (int q = 0; q < Q; ++q) f[q * N + n] = feq[q];
+      } else {
+        // On an open edge the equilibrium alone is first order and shifts the
+        // pressure seen inside; the non-equilibrium extrapolation of Guo,
+        // Zheng & Shi (2002) adds the neighbour's non-equilibrium part and
+        // takes its velocity, which is second order.
+        double feq_m[Q];
+        d2q9::equilibrium(rho, ux, uy, feq_m);
+        for (int q = 0; q < Q; ++q) f[q * N + n] = feq[q] + (f[q * N + m] - feq_m[q]);
+      }
+    }
+  }
+}
+
+void Solver::Impl::forces(const ParticleView& pv, const ForceView& out) const {
+  std::fill(out.fx.begin(), out.fx.end(), 0.0);
+  std::fill(out.fy.begin(), out.fy.end(), 0.0);
+  std::fill(out.torque.begin(), out.torque.end(), 0.0);
+  // Lattice units first; one conversion per particle at the end.
+  for (const auto& e : entries) {
+    const double share = e.gamma / gamma[e.cell];
+    // The particle receives minus the momentum the solid term gave the fluid.
+    const double fx = -share * mom_x[e.cell];
+    const double fy = -share * mom_y[e.cell];
+    out.fx[e.particle] += fx;
+    out.fy[e.particle] += fy;
+    out.torque[e.particle] += e.rx * fy - e.ry * fx;
+  }
+  for (std::size_t k = 0; k < pv.size(); ++k) {
+    out.fx[k] = units.node_force_to_si(out.fx[k]);
+    out.fy[k] = units.node_force_to_si(out.fy[k]);
+    out.torque[k] = units.node_torque_to_si(out.torque[k]);
+  }
+}
+
+// ------------------------------------------------------------------ Solver
+
+Solver::Solver(const SolverParams& params) : impl_(std::make_unique<Impl>(params)) {}
+Solver::~Solver() = default;
+Solver::Solver(Solver&&) noexcept = default;
+Solver& Solver::operator=(Solver&&) noexcept = default;
+
+const Units& Solver::units() const { return impl_->units; }
+int Solver::nx() const { return impl_->nx; }
+int Solver::ny() const { return impl_->ny; }
+std::uint64_t Solver::step_count() const { return impl_->steps; }
+std::size_t Solver::psm_cell_count() const { return impl_->touched.size(); }
+
+void Solver::register_shape(std::uint32_t id, const Shape& shape) {
+  const double scale = impl_->p.hydraulic_radius_multiplier / impl_->p.spacing_m;
+  HydraulicShape hs;
+  if (shape.vertices.empty()) {
+    require(shape.radius_m > 0, "lbm: shape " + std::to_string(id) + " has no vertices and no radius");
+    hs.radius = shape.radius_m * scale;
+  } else {
+    const auto& v = shape.vertices;
+    require(v.size() >= 3, "lbm: shape " + std::to_string(id) + " needs at least 3 vertices");
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const Vec2 a = v[k], b = v[(k + 1) % v.size()], c = v[(k + 2) % v.size()];
+      const double cross = (b.x - a.x) * (c.y - b.y) - (b.y - a.y) * (c.x - b.x);
+      require(cross > 0, "lbm: shape " + std::to_string(id) +
+                             " is not a convex counter-clockwise polygon (vertex " +
+                             std::to_string((k + 1) % v.size()) + ")");
+    }
+    for (const auto& p : v) hs.vertices.push_back({p.x * scale, p.y * scale});
+  }
+  impl_->shapes[id] = std::move(hs);
+}
+
+void Solver::step(const ParticleView& particles, const ForceView& out) {
+  const std::size_t n = particles.size();
+  require(particles.shape.size() == n && particles.x.size() == n && particles.y.size() == n &&
+              particles.angle.size() == n && particles.vx.size() == n && particles.vy.size() == n &&
+              particles.omega.size() == n,
+          "lbm: particle arrays differ in length");
+  require(out.fx.size() == n && out.fy.size() == n && out.torque.size() == n,
+          "lbm: force arrays differ in length from the particle arrays");
+  impl_->map_particles(particles);
+  impl_->sweep(!impl_->touched.empty());
+  impl_->forces(particles, out);
+}
+
+void Solver::step() {
+  if (!impl_->touched.empty()) impl_->clear_particles();
+  impl_->sweep(false);
+}
+
+void Solver::set_pressure(const std::string& region, double pressure_pa) {
+  for (auto& r : impl_->pressure) {
+    if (r.name == region) {
+      r.rho_lu = impl_->units.gauge_pressure_to_density_lattice(pressure_pa);
+      return;
+    }
+  }
+  throw std::invalid_argument("lbm: no pressure region named '" + region + "'");
+}
+
+double Solver::max_mach() const { return std::sqrt(3.0 * impl_->last.max_u2); }
+
+double Solver::fluid_mass_kg() const {
+  const double* f = impl_->current();
+  double m = 0;
+  for (std::size_t k = 0; k < Q * impl_->n_cells; ++k) m += f[k];
+  return impl_->units.node_mass_to_si(m);
+}
+
+std::array<double, 2> Solver::fluid_momentum() const {
+  const double* f = impl_->current();
+  const std::size_t N = impl_->n_cells;
+  double px = 0, py = 0;
+  for (int q = 0; q < Q; ++q) {
+    double s = 0;
+    for (std::size_t n = 0; n < N; ++n) s += f[q * N + n];
+    px += ex[q] * s;
+    py += ey[q] * s;
+  }
+  return {impl_->units.node_momentum_to_si(px), impl_->units.node_momentum_to_si(py)};
+}
+
+void Solver::velocity_lattice(std::vector<double>& ux, std::vector<double>& uy) const {
+  const double* f = impl_->current();
+  const std::size_t N = impl_->n_cells;
+  ux.resize(N);
+  uy.resize(N);
+  for (std::size_t n = 0; n < N; ++n) {
+    double rho = 0, jx = 0, jy = 0;
+    for (int q = 0; q < Q; ++q) {
+      rho += f[q * N + n];
+      jx += ex[q] * f[q * N + n];
+      jy += ey[q] * f[q * N + n];
+    }
+    ux[n] = jx / rho;
+    uy[n] = jy / rho;
+  }
+}
+
+double Solver::relative_change_since(const std::vector<double>& ux, const std::vector<double>& uy,
+                                     std::uint64_t steps_since) const {
+  std::vector<double> nx_, ny_;
+  velocity_lattice(nx_, ny_);
+  double max_du2 = 0, max_u2 = 0;
+  for (std::size_t n = 0; n < nx_.size(); ++n) {
+    const double dx = nx_[n] - ux[n], dy = ny_[n] - uy[n];
+    max_du2 = std::max(max_du2, dx * dx + dy * dy);
+    max_u2 = std::max(max_u2, nx_[n] * nx_[n] + ny_[n] * ny_[n]);
+  }
+  if (max_u2 == 0.0) return max_du2 == 0.0 ? 0.0 : 1.0;
+  return std::sqrt(max_du2 / max_u2) / static_cast<double>(std::max<std::uint64_t>(steps_since, 1));
+}
+
+double Solver::relative_change() const {
+  const double* a = impl_->current();
+  const double* b = impl_->previous();
+  const std::size_t N = impl_->n_cells;
+  double max_du2 = 0, max_u2 = 0;
+  for (std::size_t n = 0; n < N; ++n) {
+    double ra = 0, xa = 0, ya = 0, rb = 0, xb = 0, yb = 0;
+    for (int q = 0; q < Q; ++q) {
+      ra += a[q * N + n];
+      xa += ex[q] * a[q * N + n];
+      ya += ey[q] * a[q * N + n];
+      rb += b[q * N + n];
+      xb += ex[q] * b[q * N + n];
+      yb += ey[q] * b[q * N + n];
+    }
+    const double uxa = xa / ra, uya = ya / ra, dx = uxa - xb / rb, dy = uya - yb / rb;
+    max_du2 = std::max(max_du2, dx * dx + dy * dy);
+    max_u2 = std::max(max_u2, uxa * uxa + uya * uya);
+  }
+  if (max_u2 == 0.0) return max_du2 == 0.0 ? 0.0 : 1.0;
+  return std::sqrt(max_du2 / max_u2);
+}
+
+Fields Solver::fields() const {
+  const auto& I = *impl_;
+  const double* f = I.current();
+  const std::size_t N = I.n_cells;
+  Fields out;
+  for (auto* v : {&out.density_kg_m3, &out.pressure_pa, &out.ux_m_s, &out.uy_m_s, &out.solid_fraction}) {
+    v->resize(N);
+  }
+  const double fx = I.has_force ? 0.5 * I.relax.fx : 0.0, fy = I.has_force ? 0.5 * I.relax.fy : 0.0;
+  for (std::size_t n = 0; n < N; ++n) {
+    double rho = 0, jx = 0, jy = 0;
+    for (int q = 0; q < Q; ++q) {
+      rho += f[q * N + n];
+      jx += ex[q] * f[q * N + n];
+      jy += ey[q] * f[q * N + n];
+    }
+    // With Guo forcing the stored populations are post-collision, whose
+    // momentum already holds the whole step's force: the physical velocity
+    // is half a step back.
+    out.density_kg_m3[n] = I.units.density_to_si(rho);
+    out.pressure_pa[n] = I.units.density_lattice_to_gauge_pressure(rho);
+    out.ux_m_s[n] = I.units.velocity_to_si((jx - fx) / rho);
+    out.uy_m_s[n] = I.units.velocity_to_si((jy - fy) / rho);
+    out.solid_fraction[n] = I.gamma.empty() ? 0.0 : std::min(1.0, I.gamma[n]);
+  }
+  return out;
+}
+
+}  // namespace bdl::lbm

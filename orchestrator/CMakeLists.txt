@@ -1,0 +1,24 @@
+# bdl::orchestrator — case loading and validation, process control, the run
+# of each kind, recording; plus the `orchestrator` executable.
+add_library(bdl_orchestrator
+  src/case_schema.cpp
+  src/child_process.cpp
+  src/cli.cpp
+  src/lbm_link.cpp
+  src/poiseuille.cpp
+  src/progress.cpp
+  src/recording.cpp
+  src/run.cpp
+  src/signals.cpp)
+add_library(bdl::orchestrator ALIAS bdl_orchestrator)
+target_include_directories(bdl_orchestrator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(bdl_orchestrator
+  PUBLIC bdl::protocol nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp CLI11::CLI11 spdlog::spdlog fmt::fmt bdl::warnings)
+target_compile_definitions(bdl_orchestrator PRIVATE
+  BDL_VERSION_STRING="${PROJECT_VERSION}"
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(orchestrator src/main.cpp)
+target_link_libraries(orchestrator PRIVATE bdl::orchestrator bdl::warnings)

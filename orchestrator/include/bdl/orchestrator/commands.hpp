@@ -1,0 +1,49 @@
+// The orchestrator's commands (DESIGN.md section 5). Each returns the process
+// exit status: 0 only when the command did all it was asked; otherwise it has
+// written one clear line per problem on standard error.
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace bdl::orchestrator {
+
+// The software version ("0.1.0").
+const char* version();
+
+struct RunOptions {
+  std::string case_path;
+  std::vector<std::string> overrides;  // --set KEY=VALUE, in order
+  std::string out_dir;                 // --out; empty: output.dir of the case
+  std::string lbm_endpoint;            // --lbm; empty: start lbm_server as a child
+  std::string dem_endpoint;            // --dem; empty: start dem_adapter when the kind needs one
+  // The lbm_server executable; empty: $BDL_LBM_SERVER, else next to this executable.
+  std::string lbm_server_program;
+  std::chrono::milliseconds request_timeout{60000};
+};
+
+// orchestrator run CASE.yaml [--out DIR] [--set KEY=VALUE]... [--lbm EP --dem EP]
+int run_command(const RunOptions& options);
+
+// orchestrator validate CASE.yaml...: "CASE.yaml: ok (kind poiseuille)" on
+// standard output, or every problem on standard error and status 1.
+int validate_command(const std::vector<std::string>& case_paths, const std::vector<std::string>& overrides);
+
+struct SweepOptions {
+  std::vector<std::string> case_paths;
+  std::vector<std::string> overrides;  // applied to every case
+  unsigned jobs = 1;                   // cases run at the same time
+};
+
+// orchestrator sweep CASE.yaml... [--jobs N]: one child `orchestrator run` per
+// case, each in its own output folder with its log in run.log there.
+int sweep_command(const SweepOptions& options);
+
+// orchestrator report DIR: tools/plot_report.py DIR with /usr/bin/python3.
+int report_command(const std::string& dir);
+
+// The whole command line (CLI11); what main() calls.
+int main_cli(int argc, char** argv);
+
+}  // namespace bdl::orchestrator

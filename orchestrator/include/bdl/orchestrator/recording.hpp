@@ -1,0 +1,82 @@
+// Writing a run folder (DESIGN.md section 6): case.yaml, summary.json,
+// timeseries.csv, events.csv, vtk/. Files are replaced whole (written to a
+// temporary name, then renamed), CSV rows are flushed as written.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bdl/v1/bdl.pb.h"
+
+namespace bdl::orchestrator {
+
+// The time-series columns of DESIGN.md section 6, in order.
+const std::vector<std::string>& timeseries_columns();
+// The events.csv columns.
+const std::vector<std::string>& events_columns();
+
+class RunFolder {
+ public:
+  // Creates the folder (and parents). Throws std::runtime_error when it cannot.
+  explicit RunFolder(std::string dir);
+
+  const std::string& dir() const { return dir_; }
+  std::string path(const std::string& name) const;
+
+  // Removes the outputs a previous run may have left (the files of section 6,
+  // profile.csv, lbm_server.log, the socket, vtk/), so that nothing stale is
+  // mistaken for a result of this run.
+  void remove_previous_outputs() const;
+
+  // Writes `name` whole: to a temporary file first, then renamed over it.
+  void write_file(const std::string& name, const std::string& text) const;
+
+ private:
+  std::string dir_;
+};
+
+// A CSV file whose rows are flushed as written. Empty optionals are empty cells.
+class CsvWriter {
+ public:
+  CsvWriter(const std::string& path, const std::vector<std::string>& columns);
+  void row(const std::vector<std::optional<double>>& values);
+  void row_text(const std::vector<std::string>& cells);
+  std::size_t columns() const { return columns_; }
+
+ private:
+  std::ofstream out_;
+  std::size_t columns_;
+};
+
+// A row of timeseries.csv by column name; unset columns stay empty.
+class TimeseriesRow {
+ public:
+  TimeseriesRow& set(const std::string& column, double value);
+  std::vector<std::optional<double>> values() const;
+
+ private:
+  std::vector<std::optional<double>> values_ = std::vector<std::optional<double>>(timeseries_columns().size());
+};
+
+// Number formatting shared by the CSV and JSON outputs: shortest round-trip.
+std::string format_number(double v);
+
+// ParaView image data (.vti, ASCII) of a fluid field, cell data as points at
+// the cell centres: density, pressure, velocity, solid_fraction.
+void write_fluid_vti(const std::string& path, const bdl::v1::FieldReply& field);
+
+// A .pvd collection: one entry per snapshot, rewritten whole at every add.
+class PvdCollection {
+ public:
+  explicit PvdCollection(std::string path) : path_(std::move(path)) {}
+  void add(double time_s, const std::string& relative_file);
+
+ private:
+  std::string path_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
+}  // namespace bdl::orchestrator

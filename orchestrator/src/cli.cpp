@@ -1,0 +1,270 @@
+// The command line (DESIGN.md section 5) and the sweep and report commands.
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#include "bdl/orchestrator/case.hpp"
+#include "bdl/orchestrator/child_process.hpp"
+#include "bdl/orchestrator/commands.hpp"
+#include "bdl/orchestrator/lbm_link.hpp"
+#include "bdl/orchestrator/progress.hpp"
+#include "bdl/orchestrator/signals.hpp"
+#include "cli_util.hpp"
+
+namespace bdl::orchestrator {
+
+namespace fs = std::filesystem;
+
+int error_line(const std::string& message) {
+  std::string m = message;
+  std::replace(m.begin(), m.end(), '\n', ' ');
+  std::cout.flush();
+  std::cerr << "orchestrator: error: " << m << std::endl;
+  return 1;
+}
+
+void setup_logging() {
+  auto logger = spdlog::stdout_logger_mt("orchestrator");
+  logger->set_pattern("[%H:%M:%S] %^%v%$");
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+// ------------------------------------------------------------------ sweep
+
+namespace {
+
+struct SweepItem {
+  std::string case_path;
+  std::string dir;
+  std::string log;
+  bool loadable = false;
+  std::optional<ChildProcess> child;
+  std::chrono::steady_clock::time_point started;
+  std::optional<ExitStatus> status;
+  double seconds = 0;
+};
+
+}  // namespace
+
+int sweep_command(const SweepOptions& o) {
+  std::vector<SweepItem> items;
+  std::map<std::string, std::string> dirs;  // canonical output folder -> case
+  int problems = 0;
+  for (const auto& path : o.case_paths) {
+    SweepItem it;
+    it.case_path = path;
+    auto r = try_load_case(path, o.overrides);
+    if (!r.ok()) {
+      for (const auto& d : r.diagnostics) std::cerr << d.to_string() << '\n';
+      ++problems;
+    } else {
+      it.dir = output_dir_of(*r.value);
+      const std::string key = fs::weakly_canonical(fs::absolute(it.dir)).string();
+      if (auto prev = dirs.find(key); prev != dirs.end()) {
+        error_line(path + " and " + prev->second + " both write to " + it.dir);
+        ++problems;
+      } else {
+        dirs[key] = path;
+        it.loadable = true;
+      }
+    }
+    items.push_back(std::move(it));
+  }
+  if (problems) return error_line("sweep not started: " + std::to_string(problems) + " case(s) have problems");
+
+  const std::string self = self_executable();
+  const std::size_t total = items.size();
+  std::size_t next = 0, running = 0, done = 0, failed = 0;
+  SignalScope signals;
+  auto label = [&](std::size_t i) {
+    return "[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + items[i].case_path;
+  };
+  while (done < total) {
+    if (int sig = stop_signal()) {
+      for (auto& it : items) {
+        if (it.child && it.child->running()) it.child->terminate(std::chrono::milliseconds(10000));
+      }
+      error_line("sweep interrupted by " + signal_name(sig) + " after " + std::to_string(done) + " of " +
+                 std::to_string(total) + " cases");
+      return 128 + sig;
+    }
+    while (running < o.jobs && next < total) {
+      auto& it = items[next];
+      std::error_code ec;
+      fs::create_directories(it.dir, ec);
+      it.log = (fs::path(it.dir) / "run.log").string();
+      SpawnOptions so;
+      so.program = self;
+      so.args = {"run", it.case_path};
+      for (const auto& s : o.overrides) {
+        so.args.push_back("--set");
+        so.args.push_back(s);
+      }
+      so.output_path = it.log;
+      try {
+        it.child = ChildProcess::spawn(so);
+        it.started = std::chrono::steady_clock::now();
+        ++running;
+        spdlog::info("{}: started, output in {}", label(next), it.dir);
+      } catch (const std::exception& e) {
+        it.status = ExitStatus{true, 127, 0};
+        ++done;
+        ++failed;
+        spdlog::info("{}: failed: {}", label(next), e.what());
+      }
+      ++next;
+    }
+    bool any = false;
+    for (std::size_t i = 0; i < total; ++i) {
+      auto& it = items[i];
+      if (!it.child || it.status) continue;
+      if (auto st = it.child->poll()) {
+        it.status = st;
+        it.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - it.started).count();
+        --running;
+        ++done;
+        any = true;
+        if (st->success()) {
+          spdlog::info("{}: ok ({})", label(i), format_duration(it.seconds));
+        } else {
+          ++failed;
+          std::string why = last_line_of(it.log);
+          if (why.empty()) why = "orchestrator run " + st->describe();
+          spdlog::info("{}: failed ({}): {} (log in {})", label(i), format_duration(it.seconds), why, it.log);
+        }
+      }
+    }
+    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (failed) {
+    return error_line(std::to_string(failed) + " of " + std::to_string(total) + " cases failed");
+  }
+  spdlog::info("all {} cases ok", total);
+  return 0;
+}
+
+// ------------------------------------------------------------------ report
+
+int report_command(const std::string& dir) {
+  if (!fs::is_directory(dir)) return error_line("report: " + dir + " is not a folder");
+  std::vector<fs::path> candidates;
+  if (const char* env = std::getenv("BDL_TOOLS_DIR"); env && *env) {
+    candidates.push_back(fs::path(env) / "plot_report.py");
+  } else {
+    candidates.push_back(fs::path(BDL_SOURCE_DIR) / "tools" / "plot_report.py");
+    try {  // build/bin/orchestrator -> <repo>/tools
+      candidates.push_back(fs::path(self_executable()).parent_path().parent_path().parent_path() / "tools" /
+                           "plot_report.py");
+    } catch (...) {
+    }
+  }
+  fs::path script;
+  for (const auto& c : candidates) {
+    if (fs::is_regular_file(c)) {
+      script = c;
+      break;
+    }
+  }
+  if (script.empty()) {
+    std::string where;
+    for (const auto& c : candidates) where += (where.empty() ? "" : ", ") + c.string();
+    return error_line("report: plot_report.py not found (looked for " + where +
+                      "); set BDL_TOOLS_DIR to the folder that holds it");
+  }
+  const std::string python = "/usr/bin/python3";
+  if (::access(python.c_str(), X_OK) != 0) return error_line("report: " + python + " not found");
+  SpawnOptions so;
+  so.program = python;
+  so.args = {script.string(), dir};
+  so.new_process_group = false;  // Ctrl-C reaches the script too
+  try {
+    auto child = ChildProcess::spawn(so);
+    const ExitStatus st = child.wait();
+    if (st.success()) return 0;
+    if (!st.exited) return error_line("report: plot_report.py " + st.describe());
+    return st.code;  // the script has said why on standard error
+  } catch (const std::exception& e) {
+    return error_line(std::string("report: ") + e.what());
+  }
+}
+
+// ------------------------------------------------------------------ command line
+
+int main_cli(int argc, char** argv) {
+  setup_logging();
+  CLI::App app{"bdl orchestrator: runs coupled DEM-LBM cases (sand production and its validation tests)",
+               "orchestrator"};
+  app.set_version_flag("--version", std::string("bdl ") + version());
+  app.require_subcommand(1);
+
+  RunOptions run;
+  auto* run_cmd = app.add_subcommand("run", "run one case");
+  run_cmd->add_option("case", run.case_path, "case file (YAML)")->required();
+  run_cmd->add_option("--out", run.out_dir, "output folder (default: output.dir of the case)");
+  run_cmd->add_option("--set", run.overrides, "override a case key, e.g. --set lbm.tau=0.6 (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  auto* lbm_opt = run_cmd->add_option("--lbm", run.lbm_endpoint, "connect to this lbm_server instead of starting one");
+  auto* dem_opt = run_cmd->add_option("--dem", run.dem_endpoint, "connect to this dem_adapter instead of starting one");
+  (void)lbm_opt;
+  (void)dem_opt;
+
+  std::vector<std::string> validate_paths, validate_sets;
+  auto* val_cmd = app.add_subcommand("validate", "check case files without running them");
+  val_cmd->add_option("case", validate_paths, "case file(s)")->required();
+  val_cmd->add_option("--set", validate_sets, "override a case key (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+
+  SweepOptions sweep;
+  auto* sweep_cmd = app.add_subcommand("sweep", "run several cases, one output folder each");
+  sweep_cmd->add_option("cases", sweep.case_paths, "case files")->required();
+  sweep_cmd->add_option("--jobs,-j", sweep.jobs, "cases run at the same time (default 1)")
+      ->check(CLI::Range(1u, 256u));
+  sweep_cmd->add_option("--set", sweep.overrides, "override a key in every case (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+
+  std::string report_dir;
+  auto* report_cmd = app.add_subcommand("report", "plots (PNG) from a finished run");
+  report_cmd->add_option("dir", report_dir, "run folder")->required();
+
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string cmd = argv[1];
+    if (cmd != "run" && cmd != "validate" && cmd != "sweep" && cmd != "report") {
+      return error_line("unknown command '" + cmd + "' (run, validate, sweep or report; see orchestrator --help)") + 1;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "orchestrator: error: " << e.what() << " (see orchestrator --help)" << std::endl;
+    return 2;
+  }
+
+  try {
+    if (*run_cmd) return run_command(run);
+    if (*val_cmd) return validate_command(validate_paths, validate_sets);
+    if (*sweep_cmd) return sweep_command(sweep);
+    if (*report_cmd) return report_command(report_dir);
+  } catch (const CaseError& e) {
+    for (const auto& d : e.diagnostics()) std::cerr << d.to_string() << '\n';
+    return 1;
+  } catch (const std::exception& e) {
+    return error_line(e.what());
+  }
+  return error_line("no command given (run, validate, sweep or report)");
+}
+
+}  // namespace bdl::orchestrator

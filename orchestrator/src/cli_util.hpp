@@ -1,0 +1,14 @@
+// Small helpers shared by the commands (not installed).
+#pragma once
+
+#include <string>
+
+namespace bdl::orchestrator {
+
+// Writes "orchestrator: error: MESSAGE" (one line) on standard error; returns 1.
+int error_line(const std::string& message);
+
+// The run log: "[HH:MM:SS] message" lines on standard output.
+void setup_logging();
+
+}  // namespace bdl::orchestrator

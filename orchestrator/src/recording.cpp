@@ -1,0 +1,174 @@
+#include "bdl/orchestrator/recording.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+namespace bdl::orchestrator {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& timeseries_columns() {
+  static const std::vector<std::string> c{
+      "cycle",      "time",       "confining_stress",     "pressure_difference", "produced",
+      "mean_stress", "sxx",       "syy",                  "sxy",                 "bonds_intact",
+      "bonds_broken_tensile", "bonds_broken_shear", "r_tensile", "r_shear",      "max_mach",
+      "kinetic_energy"};
+  return c;
+}
+
+const std::vector<std::string>& events_columns() {
+  static const std::vector<std::string> c{"cycle", "event", "particle", "x", "y", "detail"};
+  return c;
+}
+
+std::string format_number(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+RunFolder::RunFolder(std::string dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_)) {
+    throw std::runtime_error("cannot create the output folder " + dir_ + ": " +
+                             (ec ? ec.message() : std::string("not a folder")));
+  }
+}
+
+std::string RunFolder::path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+
+void RunFolder::remove_previous_outputs() const {
+  static const char* names[] = {"case.yaml",    "summary.json",  "timeseries.csv", "events.csv",
+                                "profile.csv",  "trajectory.csv", "stress_strain.csv",
+                                "lbm_server.log", "dem_adapter.log", "lbm.sock", "dem.sock"};
+  std::error_code ec;
+  for (const char* n : names) fs::remove(path(n), ec);
+  // vtk/: only the ParaView files a run writes, then the folder if it is empty.
+  const fs::path vtk = path("vtk");
+  if (fs::is_directory(vtk, ec)) {
+    for (const auto& e : fs::directory_iterator(vtk, ec)) {
+      const auto ext = e.path().extension();
+      if (e.is_regular_file() && (ext == ".vti" || ext == ".vtp" || ext == ".vtu" || ext == ".pvd")) {
+        fs::remove(e.path(), ec);
+      }
+    }
+    fs::remove(vtk, ec);  // fails harmlessly when something else is in it
+  }
+}
+
+void RunFolder::write_file(const std::string& name, const std::string& text) const {
+  const std::string final_path = path(name);
+  const std::string tmp = final_path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::error_code ec;
+  fs::rename(tmp, final_path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + final_path + ": " + ec.message());
+  }
+}
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
+    : out_(path, std::ios::trunc), columns_(columns.size()) {
+  if (!out_) throw std::runtime_error("cannot write " + path);
+  row_text(columns);
+}
+
+void CsvWriter::row_text(const std::vector<std::string>& cells) {
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i) out_ << ',';
+    out_ << cells[i];
+  }
+  out_ << '\n';
+  out_.flush();
+}
+
+void CsvWriter::row(const std::vector<std::optional<double>>& values) {
+  std::vector<std::string> cells(columns_);
+  for (std::size_t i = 0; i < values.size() && i < columns_; ++i) {
+    if (values[i]) cells[i] = format_number(*values[i]);
+  }
+  row_text(cells);
+}
+
+TimeseriesRow& TimeseriesRow::set(const std::string& column, double value) {
+  const auto& c = timeseries_columns();
+  const auto it = std::find(c.begin(), c.end(), column);
+  if (it == c.end()) throw std::logic_error("no time-series column '" + column + "'");
+  values_[static_cast<std::size_t>(it - c.begin())] = value;
+  return *this;
+}
+
+std::vector<std::optional<double>> TimeseriesRow::values() const { return values_; }
+
+namespace {
+
+void write_array(std::ostream& out, const char* name, int components,
+                 const google::protobuf::RepeatedField<double>& a,
+                 const google::protobuf::RepeatedField<double>* b = nullptr) {
+  out << "        <DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"" << components
+      << "\" format=\"ascii\">\n";
+  for (int i = 0; i < a.size(); ++i) {
+    out << format_number(a.Get(i));
+    if (components == 3) {
+      out << ' ' << (b && i < b->size() ? format_number(b->Get(i)) : "0") << " 0";
+    }
+    out << ((i % 8 == 7) ? '\n' : ' ');
+  }
+  out << "\n        </DataArray>\n";
+}
+
+}  // namespace
+
+void write_fluid_vti(const std::string& path, const bdl::v1::FieldReply& f) {
+  const double h = f.spacing_m();
+  const double ox = f.origin_m().x() + 0.5 * h;
+  const double oy = f.origin_m().y() + 0.5 * h;
+  std::ostringstream out;
+  out << "<?xml version=\"1.0\"?>\n"
+      << "<VTKFile type=\"ImageData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      << "  <ImageData WholeExtent=\"0 " << (f.nx() ? f.nx() - 1 : 0) << " 0 " << (f.ny() ? f.ny() - 1 : 0)
+      << " 0 0\" Origin=\"" << format_number(ox) << ' ' << format_number(oy) << " 0\" Spacing=\""
+      << format_number(h) << ' ' << format_number(h) << ' ' << format_number(h) << "\">\n"
+      << "    <Piece Extent=\"0 " << (f.nx() ? f.nx() - 1 : 0) << " 0 " << (f.ny() ? f.ny() - 1 : 0)
+      << " 0 0\">\n"
+      << "      <PointData Scalars=\"pressure\" Vectors=\"velocity\">\n";
+  write_array(out, "density", 1, f.density_kg_m3());
+  write_array(out, "pressure", 1, f.pressure_pa());
+  write_array(out, "velocity", 3, f.ux_m_s(), &f.uy_m_s());
+  if (f.solid_fraction_size() > 0) write_array(out, "solid_fraction", 1, f.solid_fraction());
+  out << "      </PointData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n";
+  std::ofstream file(path, std::ios::trunc);
+  if (!file) throw std::runtime_error("cannot write " + path);
+  file << out.str();
+  if (!file) throw std::runtime_error("cannot write " + path);
+}
+
+void PvdCollection::add(double time_s, const std::string& relative_file) {
+  entries_.emplace_back(time_s, relative_file);
+  std::ostringstream out;
+  out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+  for (const auto& [t, file] : entries_) {
+    out << "    <DataSet timestep=\"" << format_number(t) << "\" part=\"0\" file=\"" << file << "\"/>\n";
+  }
+  out << "  </Collection>\n</VTKFile>\n";
+  std::ofstream f(path_, std::ios::trunc);
+  if (!f) throw std::runtime_error("cannot write " + path_);
+  f << out.str();
+}
+
+}  // namespace bdl::orchestrator

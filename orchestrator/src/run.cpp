@@ -1,0 +1,149 @@
+// orchestrator run: load the case, prepare the run folder, start the server,
+// run the kind, write the summary (also when it fails).
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "bdl/orchestrator/case.hpp"
+#include "bdl/orchestrator/child_process.hpp"
+#include "bdl/orchestrator/commands.hpp"
+#include "bdl/orchestrator/lbm_link.hpp"
+#include "bdl/orchestrator/poiseuille.hpp"
+#include "bdl/orchestrator/progress.hpp"
+#include "bdl/orchestrator/recording.hpp"
+#include "bdl/orchestrator/signals.hpp"
+#include "bdl/protocol/transport.hpp"
+#include "cli_util.hpp"
+
+namespace bdl::orchestrator {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+const char* version() { return BDL_VERSION_STRING; }
+
+namespace {
+
+std::string lbm_server_program(const RunOptions& o) {
+  if (!o.lbm_server_program.empty()) return o.lbm_server_program;
+  if (const char* env = std::getenv("BDL_LBM_SERVER"); env && *env) return env;
+  return (fs::path(self_executable()).parent_path() / "lbm_server").string();
+}
+
+json versions(const std::string& server_version) {
+  json v;
+  v["bdl"] = version();
+  v["protocol"] = protocol::kProtocolVersion;
+  if (!server_version.empty()) v["lbm_server"] = server_version;
+  return v;
+}
+
+}  // namespace
+
+int run_command(const RunOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto loaded = try_load_case(o.case_path, o.overrides);
+  if (!loaded.ok()) {
+    for (const auto& d : loaded.diagnostics) std::cerr << d.to_string() << '\n';
+    return 1;
+  }
+  Case c = std::move(*loaded.value);
+  if (!o.out_dir.empty()) c.output.dir = o.out_dir;
+  if (c.kind != Kind::poiseuille) {
+    return error_line("kind '" + std::string(to_string(c.kind)) + "' is not available in this version");
+  }
+  if (!o.dem_endpoint.empty()) {
+    spdlog::warn("--dem {} is not used: kind {} has no particles", o.dem_endpoint, to_string(c.kind));
+  }
+
+  std::optional<RunFolder> folder;
+  try {
+    folder.emplace(output_dir_of(c));
+    folder->remove_previous_outputs();
+    std::vector<std::string> header{"bdl " + std::string(version()) + ": the case as run, from " + o.case_path +
+                                    " (defaults filled in, overrides applied)"};
+    for (const auto& s : o.overrides) header.push_back("--set " + s);
+    folder->write_file("case.yaml", emit_case_yaml(c, header));
+  } catch (const std::exception& e) {
+    return error_line(e.what());
+  }
+  spdlog::info("{} (kind {}): output in {}", c.name, to_string(c.kind), folder->dir());
+
+  json summary;
+  summary["kind"] = std::string(to_string(c.kind));
+  summary["name"] = c.name;
+  summary["status"] = "running";
+  summary["error"] = nullptr;
+  summary["steps"] = 0;
+  summary["wall_time_s"] = nullptr;
+
+  std::string server_version;
+  const auto write_summary = [&](const char* status, const std::string& error) {
+    summary["status"] = status;
+    if (error.empty()) {
+      summary.erase("error");
+    } else {
+      summary["error"] = error;
+    }
+    summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary["versions"] = versions(server_version);
+    folder->write_file("summary.json", summary.dump(2) + "\n");
+  };
+  const auto write_failed = [&](const std::string& error) {
+    try {
+      write_summary("failed", error);
+    } catch (const std::exception& w) {
+      spdlog::warn("could not write summary.json: {}", w.what());
+    }
+  };
+
+  SignalScope signals;
+  try {
+    LbmLinkOptions lo;
+    lo.endpoint = o.lbm_endpoint;
+    lo.run_dir = folder->dir();
+    lo.request_timeout = o.request_timeout;
+    if (lo.endpoint.empty()) lo.server_program = lbm_server_program(o);
+    // On any exception below, the link's destructor kills a child server
+    // and removes its socket before the failure is recorded.
+    LbmLink lbm(lo);
+    server_version = lbm.peer_hello().software_version();
+    spdlog::info("lbm_server at {} ({}{})", lbm.endpoint(), server_version,
+                 lbm.owns_server() ? ", log in " + lbm.log_path() : std::string());
+    PoiseuilleRunOptions po;
+    po.terminal = stderr_is_terminal();
+    run_poiseuille(c, lbm, *folder, summary, po);
+    if (auto warning = lbm.shutdown()) spdlog::warn("{}", *warning);
+    write_summary("ok", "");
+    spdlog::info("done: results in {}", folder->dir());
+    return 0;
+  } catch (const Interrupted& e) {
+    write_failed(e.what());
+    error_line(e.what());
+    return 128 + e.signal();
+  } catch (const std::exception& e) {
+    write_failed(e.what());
+    return error_line(e.what());
+  }
+}
+
+int validate_command(const std::vector<std::string>& paths, const std::vector<std::string>& overrides) {
+  int status = 0;
+  for (const auto& path : paths) {
+    auto r = try_load_case(path, overrides);
+    if (r.ok()) {
+      std::cout << path << ": ok (kind " << to_string(r.value->kind) << ")\n";
+    } else {
+      for (const auto& d : r.diagnostics) std::cerr << d.to_string() << '\n';
+      status = 1;
+    }
+  }
+  std::cout.flush();
+  return status;
+}
+
+}  // namespace bdl::orchestrator

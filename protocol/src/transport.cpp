@@ -1,0 +1,177 @@
+#include "bdl/protocol/transport.hpp"
+
+#include <atomic>
+#include <zmq.hpp>
+
+namespace bdl::protocol {
+
+void set_error(v1::Reply& reply, v1::Error::Code code, const std::string& message) {
+  auto* e = reply.mutable_error();
+  e->set_code(code);
+  e->set_message(message);
+}
+
+Context::Context() : handle_(new zmq::context_t(1)) {}
+Context::~Context() { delete static_cast<zmq::context_t*>(handle_); }
+
+namespace {
+zmq::context_t& ctx(Context& c) { return *static_cast<zmq::context_t*>(c.handle()); }
+}  // namespace
+
+// ---------------------------------------------------------------- Client
+
+struct Client::Impl {
+  zmq::context_t& context;
+  std::unique_ptr<zmq::socket_t> socket;
+  zmq::message_t in;
+  std::string out;
+
+  explicit Impl(zmq::context_t& c) : context(c) {}
+
+  void open(const std::string& endpoint, const ClientOptions& o) {
+    socket = std::make_unique<zmq::socket_t>(context, zmq::socket_type::req);
+    socket->set(zmq::sockopt::linger, 0);
+    socket->set(zmq::sockopt::maxmsgsize, o.max_message_bytes);
+    socket->connect(endpoint);
+  }
+};
+
+Client::Client(Context& context, std::string endpoint, ClientOptions options)
+    : endpoint_(std::move(endpoint)), options_(std::move(options)),
+      impl_(std::make_unique<Impl>(ctx(context))) {
+  try {
+    impl_->open(endpoint_, options_);
+  } catch (const zmq::error_t& e) {
+    throw TransportError(options_.peer_name + ": cannot connect to " + endpoint_ + ": " + e.what());
+  }
+}
+
+Client::~Client() = default;
+
+void Client::call(const v1::Request& request, v1::Reply& reply) {
+  if (!request.SerializeToString(&impl_->out)) {
+    throw TransportError(options_.peer_name + ": request does not serialise");
+  }
+  call_raw(impl_->out, reply);
+}
+
+void Client::call_raw(const std::string& frame, v1::Reply& reply) {
+  auto& s = *impl_->socket;
+  try {
+    s.send(zmq::buffer(frame), zmq::send_flags::none);
+    zmq::pollitem_t item{static_cast<void*>(s), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&item, 1, options_.timeout);
+    if ((item.revents & ZMQ_POLLIN) == 0) {
+      // A REQ socket that sent without receiving cannot send again: rebuild it.
+      impl_->open(endpoint_, options_);
+      throw TimeoutError(options_.peer_name + " did not answer within " +
+                         std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
+    }
+    auto got = s.recv(impl_->in, zmq::recv_flags::none);
+    if (!got) throw TransportError(options_.peer_name + ": receive failed");
+  } catch (const zmq::error_t& e) {
+    throw TransportError(options_.peer_name + " at " + endpoint_ + ": " + e.what());
+  }
+  if (!reply.ParseFromArray(impl_->in.data(), static_cast<int>(impl_->in.size()))) {
+    throw TransportError(options_.peer_name + ": reply does not decode");
+  }
+  if (reply.has_error()) {
+    throw RemoteError(reply.error().code(), options_.peer_name + ": " + reply.error().message());
+  }
+}
+
+v1::Hello Client::handshake(v1::Role my_role, v1::Role expected_peer_role) {
+  v1::Request req;
+  auto* h = req.mutable_hello();
+  h->set_protocol_version(kProtocolVersion);
+  h->set_role(my_role);
+  h->set_software_version("bdl " BDL_VERSION_STRING);
+  v1::Reply rep;
+  call(req, rep);
+  if (!rep.has_hello()) throw TransportError(options_.peer_name + ": Hello answered with something else");
+  if (rep.hello().protocol_version() != kProtocolVersion) {
+    throw TransportError(options_.peer_name + " speaks protocol version " +
+                         std::to_string(rep.hello().protocol_version()) + ", this side " +
+                         std::to_string(kProtocolVersion));
+  }
+  if (expected_peer_role != v1::ROLE_UNSPECIFIED && rep.hello().role() != expected_peer_role) {
+    throw TransportError(options_.peer_name + " at " + endpoint_ + " is a " +
+                         v1::Role_Name(rep.hello().role()) + ", expected " +
+                         v1::Role_Name(expected_peer_role));
+  }
+  return rep.hello();
+}
+
+// ---------------------------------------------------------------- Server
+
+struct Server::Impl {
+  zmq::socket_t socket;
+  ServerOptions options;
+  std::atomic<bool> stopping{false};
+  Impl(zmq::context_t& c, ServerOptions o) : socket(c, zmq::socket_type::rep), options(std::move(o)) {}
+};
+
+Server::Server(Context& context, const std::string& bind_endpoint, ServerOptions options)
+    : impl_(std::make_unique<Impl>(ctx(context), std::move(options))) {
+  impl_->socket.set(zmq::sockopt::linger, 0);
+  // Oversized frames are dropped by ZeroMQ (the peer is disconnected) instead
+  // of being buffered whole; the client then reports a timeout by name.
+  impl_->socket.set(zmq::sockopt::maxmsgsize, impl_->options.max_message_bytes);
+  try {
+    impl_->socket.bind(bind_endpoint);
+  } catch (const zmq::error_t& e) {
+    throw TransportError(impl_->options.name + ": cannot bind " + bind_endpoint + ": " + e.what());
+  }
+}
+
+Server::~Server() = default;
+
+std::string Server::endpoint() const { return impl_->socket.get(zmq::sockopt::last_endpoint); }
+
+void Server::stop() { impl_->stopping.store(true); }
+
+void Server::serve(const Handler& handler, const std::function<bool()>& should_stop) {
+  auto& s = impl_->socket;
+  v1::Request request;
+  v1::Reply reply;
+  std::string out;
+  zmq::message_t in;
+  while (!impl_->stopping.load() && !(should_stop && should_stop())) {
+    zmq::pollitem_t item{static_cast<void*>(s), 0, ZMQ_POLLIN, 0};
+    try {
+      zmq::poll(&item, 1, impl_->options.poll_interval);
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;  // a signal: look at the stop flag again
+      throw;
+    }
+    if ((item.revents & ZMQ_POLLIN) == 0) continue;
+    if (!s.recv(in, zmq::recv_flags::none)) continue;
+    bool more_frames = in.more();
+    while (in.more()) {  // a REP reply must follow the whole message: drain it
+      if (!s.recv(in, zmq::recv_flags::none)) break;
+    }
+    bool keep_going = true;
+    if (more_frames) {
+      set_error(reply, v1::Error::CODE_MALFORMED, impl_->options.name + ": expected one frame per request");
+    } else if (!request.ParseFromArray(in.data(), static_cast<int>(in.size()))) {
+      set_error(reply, v1::Error::CODE_MALFORMED,
+                impl_->options.name + ": request of " + std::to_string(in.size()) +
+                    " bytes does not decode as bdl.v1.Request");
+    } else if (request.body_case() == v1::Request::BODY_NOT_SET) {
+      set_error(reply, v1::Error::CODE_MALFORMED, impl_->options.name + ": empty request");
+    } else {
+      try {
+        keep_going = handler(request, reply);
+      } catch (const RequestError& e) {
+        set_error(reply, e.code(), e.what());
+      } catch (const std::exception& e) {
+        set_error(reply, v1::Error::CODE_INTERNAL, e.what());
+      }
+    }
+    reply.SerializeToString(&out);
+    s.send(zmq::buffer(out), zmq::send_flags::none);
+    if (!keep_going) break;
+  }
+}
+
+}  // namespace bdl::protocol

@@ -1,0 +1,12 @@
+# Integration tests of the orchestrator: the real orchestrator and lbm_server
+# executables as separate processes.
+include(GoogleTest)
+add_executable(orchestrator_integration_tests orchestrator_test.cpp)
+target_link_libraries(orchestrator_integration_tests PRIVATE bdl::orchestrator GTest::gtest_main bdl::warnings)
+target_compile_definitions(orchestrator_integration_tests PRIVATE
+  BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
+  BDL_LBM_SERVER_EXE="$<TARGET_FILE:lbm_server>"
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(orchestrator_integration_tests orchestrator lbm_server)
+gtest_discover_tests(orchestrator_integration_tests TEST_PREFIX "integration.orchestrator." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 120 LABELS integration)

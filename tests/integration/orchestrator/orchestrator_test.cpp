@@ -1,0 +1,202 @@
+// The real `orchestrator` and `lbm_server` executables as separate processes:
+// a whole poiseuille run, a refused configuration, an external server, a
+// signal mid-run, and a sweep. (Physics accuracy is the validation suite's.)
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "bdl/orchestrator/child_process.hpp"
+
+namespace bdl::orchestrator {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kOrchestrator = BDL_ORCHESTRATOR_EXE;
+const std::string kLbmServer = BDL_LBM_SERVER_EXE;
+const fs::path kSource = BDL_SOURCE_DIR;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    static int n = 0;
+    path_ = fs::temp_directory_path() / ("bdl-orch-it-" + std::to_string(::getpid()) + "-" + std::to_string(n++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct Result {
+  ExitStatus status;
+  std::string out, err;
+};
+
+// Runs orchestrator ARGS in `cwd`, standard output and error captured apart.
+ChildProcess start(const fs::path& cwd, const std::string& args, const fs::path& out, const fs::path& err) {
+  SpawnOptions so;
+  so.program = "/bin/sh";
+  so.args = {"-c", "cd " + quote(cwd.string()) + " && exec " + quote(kOrchestrator) + " " + args + " >" +
+                       quote(out.string()) + " 2>" + quote(err.string())};
+  return ChildProcess::spawn(so);
+}
+
+Result run(const fs::path& cwd, const std::string& args) {
+  const fs::path out = cwd / "stdout.txt", err = cwd / "stderr.txt";
+  auto c = start(cwd, args, out, err);
+  Result r{c.wait(), "", ""};
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
+
+std::string ci_case() { return quote((kSource / "cases/ci/poiseuille.yaml").string()); }
+
+bool any_process_mentions(const std::string& needle) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string cmd = slurp(e.path() / "cmdline");
+    if (cmd.find(needle) != std::string::npos && cmd.find("/bin/sh") == std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(Orchestrator, RunsTheCiPoiseuilleCase) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "poi";
+  const auto r = run(tmp.path(), "run " + ci_case() + " --out " + quote(out.string()));
+  ASSERT_TRUE(r.status.success()) << r.status.describe() << "\n" << r.err << r.out;
+  EXPECT_EQ(r.err, "");
+  const auto s = summary(out);
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_EQ(s["kind"], "poiseuille");
+  EXPECT_EQ(s["numerics"]["nx"], 21);
+  EXPECT_EQ(s["numerics"]["ny"], 20);
+  const double err = s["relative_error_u_max"];
+  EXPECT_TRUE(err >= 0 && err < 0.2) << err;  // accuracy itself is checked by tests/validation
+  EXPECT_GT(s["steps"].get<long>(), 1000);
+  for (const char* f : {"case.yaml", "profile.csv", "timeseries.csv", "events.csv", "lbm_server.log", "vtk/fluid.pvd"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(out / "lbm.sock"));
+  EXPECT_FALSE(any_process_mentions((out / "lbm.sock").string()));
+  // The recorded case validates and runs the same.
+  const auto v = run(tmp.path(), "validate " + quote((out / "case.yaml").string()));
+  EXPECT_TRUE(v.status.success()) << v.err;
+  EXPECT_EQ(v.out, (out / "case.yaml").string() + ": ok (kind poiseuille)\n");
+}
+
+TEST(Orchestrator, ARefusedConfigurationFailsWithOneLine) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "poi";
+  // tau = 0.95 puts the expected Mach number above 0.1 at h = 5 mm.
+  const auto r = run(tmp.path(), "run " + ci_case() + " --out " + quote(out.string()) + " --set lbm.tau=0.95");
+  EXPECT_EQ(r.status.code, 1) << r.status.describe();
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("Mach"), std::string::npos) << r.err;
+  const auto s = summary(out);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_NE(s["error"].get<std::string>().find("Mach"), std::string::npos);
+  EXPECT_FALSE(any_process_mentions((out / "lbm.sock").string()));
+}
+
+TEST(Orchestrator, ConnectsToAServerGivenWithLbm) {
+  TempDir tmp;
+  const std::string endpoint = "ipc://" + (tmp.path() / "external.sock").string();
+  SpawnOptions so;
+  so.program = kLbmServer;
+  so.args = {"--bind", endpoint};
+  so.output_path = (tmp.path() / "external.log").string();
+  auto server = ChildProcess::spawn(so);
+  const fs::path out = tmp.path() / "poi";
+  const auto r = run(tmp.path(), "run " + ci_case() + " --out " + quote(out.string()) + " --lbm " + quote(endpoint));
+  ASSERT_TRUE(r.status.success()) << r.err;
+  EXPECT_EQ(summary(out)["status"], "ok");
+  EXPECT_FALSE(fs::exists(out / "lbm_server.log"));  // not ours to start
+  // The orchestrator sent Shutdown: the server ends by itself.
+  const auto st = server.wait_for(std::chrono::seconds(10));
+  ASSERT_TRUE(st.has_value());
+  EXPECT_TRUE(st->success()) << st->describe();
+}
+
+TEST(Orchestrator, SigtermStopsTheRunAndTheServer) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "poi";
+  // h = 1 mm takes seconds to reach the steady state.
+  auto c = start(tmp.path(),
+                 "run " + quote((kSource / "cases/poiseuille/bgk_h1mm.yaml").string()) + " --out " +
+                     quote(out.string()),
+                 tmp.path() / "stdout.txt", tmp.path() / "stderr.txt");
+  // Wait until the run is under way (its first progress line).
+  for (int i = 0; i < 200 && slurp(tmp.path() / "stdout.txt").find("poiseuille: step") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  c.send_signal(SIGTERM);
+  const auto st = c.wait_for(std::chrono::seconds(20));
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 128 + SIGTERM) << st->describe() << slurp(tmp.path() / "stderr.txt");
+  EXPECT_EQ(slurp(tmp.path() / "stderr.txt"), "orchestrator: error: interrupted by SIGTERM\n");
+  EXPECT_EQ(summary(out)["status"], "failed");
+  EXPECT_FALSE(fs::exists(out / "lbm.sock"));
+  EXPECT_FALSE(any_process_mentions((out / "lbm.sock").string()));
+}
+
+TEST(Orchestrator, SweepRunsEachCaseInItsOwnFolder) {
+  TempDir tmp;
+  const std::string cases = quote((kSource / "cases/poiseuille/bgk_h5mm.yaml").string()) + " " +
+                            quote((kSource / "cases/poiseuille/trt_h5mm.yaml").string());
+  const auto r = run(tmp.path(), "sweep " + cases + " --jobs 2");
+  ASSERT_TRUE(r.status.success()) << r.err << r.out;
+  for (const char* name : {"poiseuille_bgk_h5mm", "poiseuille_trt_h5mm"}) {
+    const fs::path dir = tmp.path() / "results" / name;
+    EXPECT_EQ(summary(dir)["status"], "ok") << name;
+    EXPECT_TRUE(fs::exists(dir / "run.log"));
+  }
+  EXPECT_EQ(summary(tmp.path() / "results/poiseuille_trt_h5mm")["numerics"]["collision"], "trt");
+  // A failing case makes the sweep fail.
+  const auto bad = run(tmp.path(), "sweep " + cases + " --set lbm.tau=0.95");
+  EXPECT_EQ(bad.status.code, 1);
+  EXPECT_NE(bad.err.find("2 of 2 cases failed"), std::string::npos) << bad.err;
+}
+
+TEST(Orchestrator, CommandLineErrors) {
+  TempDir tmp;
+  EXPECT_EQ(run(tmp.path(), "").status.code, 2);
+  EXPECT_EQ(run(tmp.path(), "frobnicate").status.code, 2);
+  const auto k = run(tmp.path(), "run " + ci_case() + " --set kind=biaxial --set biaxial.strain_rate=0.01 --set "
+                                 "biaxial.max_axial_strain=0.1 --set dem.specimen.width=0.1 --set "
+                                 "dem.specimen.height=0.2");
+  EXPECT_EQ(k.status.code, 1);
+  EXPECT_EQ(k.err, "orchestrator: error: kind 'biaxial' is not available in this version\n");
+}
+
+}  // namespace
+}  // namespace bdl::orchestrator

@@ -1,0 +1,6 @@
+include(GoogleTest)
+add_subdirectory(protocol)
+add_subdirectory(lbm_server)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/orchestrator/CMakeLists.txt)
+  add_subdirectory(orchestrator)
+endif()

@@ -1,0 +1,168 @@
+// The transport contract, written once and run over each ZeroMQ transport:
+// inproc://, ipc:// and tcp://127.0.0.1 (a wildcard port read back).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <thread>
+
+#include "bdl/protocol/transport.hpp"
+
+namespace bdl::protocol {
+namespace {
+
+std::string endpoint_for(const std::string& transport) {
+  static std::atomic<int> counter{0};
+  const int k = counter++;
+  if (transport == "inproc") return "inproc://transport-test-" + std::to_string(k);
+  if (transport == "ipc") {
+    return "ipc://" + (std::filesystem::temp_directory_path() /
+                       ("bdl-transport-" + std::to_string(::getpid()) + "-" + std::to_string(k) + ".sock"))
+                          .string();
+  }
+  return "tcp://127.0.0.1:*";
+}
+
+// An echo server on a thread: answers Hello with its own Hello, Shutdown
+// with Ack (and stops), anything else with an error.
+class EchoServer {
+ public:
+  EchoServer(Context& ctx, const std::string& bind) : server_(ctx, bind, {.name = "echo"}) {
+    thread_ = std::thread([this] {
+      server_.serve([](const v1::Request& req, v1::Reply& rep) {
+        if (req.has_hello()) {
+          auto* h = rep.mutable_hello();
+          h->set_protocol_version(req.hello().protocol_version());
+          h->set_role(v1::ROLE_LBM_SERVER);
+          return true;
+        }
+        if (req.has_shutdown()) {
+          rep.mutable_ack();
+          return false;
+        }
+        if (req.has_advance() && req.advance().steps() == 7) {
+          throw RequestError(v1::Error::CODE_BAD_STATE, "echo: seven is refused");
+        }
+        if (req.has_advance()) {
+          rep.mutable_status()->set_step(req.advance().steps());
+          return true;
+        }
+        throw std::runtime_error("echo: unexpected request");
+      });
+    });
+  }
+  ~EchoServer() {
+    server_.stop();
+    thread_.join();
+  }
+  std::string endpoint() const { return server_.endpoint(); }
+
+ private:
+  Server server_;
+  std::thread thread_;
+};
+
+class Transport : public ::testing::TestWithParam<std::string> {
+ protected:
+  Context ctx;
+};
+
+TEST_P(Transport, HandshakeAndRequests) {
+  EchoServer server(ctx, endpoint_for(GetParam()));
+  const std::string ep = server.endpoint();
+  if (GetParam() == "tcp") {
+    EXPECT_EQ(ep.rfind("tcp://127.0.0.1:", 0), 0u) << ep;
+  }
+  Client client(ctx, ep, {.peer_name = "echo", .timeout = std::chrono::milliseconds(5000)});
+  const auto hello = client.handshake(v1::ROLE_ORCHESTRATOR, v1::ROLE_LBM_SERVER);
+  EXPECT_EQ(hello.protocol_version(), kProtocolVersion);
+  v1::Request req;
+  v1::Reply rep;
+  for (std::uint32_t k = 1; k <= 5; ++k) {
+    req.mutable_advance()->set_steps(k);
+    client.call(req, rep);
+    ASSERT_TRUE(rep.has_status());
+    EXPECT_EQ(rep.status().step(), k);
+  }
+}
+
+TEST_P(Transport, HandlerErrorsBecomeErrorReplies) {
+  EchoServer server(ctx, endpoint_for(GetParam()));
+  Client client(ctx, server.endpoint(), {.peer_name = "echo", .timeout = std::chrono::milliseconds(5000)});
+  v1::Request req;
+  v1::Reply rep;
+  req.mutable_advance()->set_steps(7);
+  try {
+    client.call(req, rep);
+    FAIL() << "expected a RemoteError";
+  } catch (const RemoteError& e) {
+    EXPECT_EQ(e.code(), v1::Error::CODE_BAD_STATE);
+    EXPECT_NE(std::string(e.what()).find("seven is refused"), std::string::npos);
+  }
+  req.mutable_set_pressure();
+  EXPECT_THROW(client.call(req, rep), RemoteError);
+  // Still serving.
+  req.mutable_advance()->set_steps(3);
+  client.call(req, rep);
+  EXPECT_EQ(rep.status().step(), 3u);
+}
+
+TEST_P(Transport, MalformedFrameGetsErrorAndServerKeepsServing) {
+  EchoServer server(ctx, endpoint_for(GetParam()));
+  Client client(ctx, server.endpoint(), {.peer_name = "echo", .timeout = std::chrono::milliseconds(5000)});
+  v1::Reply rep;
+  try {
+    client.call_raw(std::string("\xff\xff\xff\xff garbage", 12), rep);
+    FAIL() << "expected a RemoteError";
+  } catch (const RemoteError& e) {
+    EXPECT_EQ(e.code(), v1::Error::CODE_MALFORMED);
+  }
+  EXPECT_THROW(client.call_raw(std::string(), rep), RemoteError);  // empty request
+  client.handshake(v1::ROLE_ORCHESTRATOR, v1::ROLE_LBM_SERVER);
+}
+
+TEST_P(Transport, ShutdownEndsServeAndLaterRequestsTimeOutNamingThePeer) {
+  auto server = std::make_unique<EchoServer>(ctx, endpoint_for(GetParam()));
+  Client client(ctx, server->endpoint(), {.peer_name = "the echo server", .timeout = std::chrono::milliseconds(300)});
+  v1::Request req;
+  v1::Reply rep;
+  req.mutable_shutdown();
+  client.call(req, rep);
+  EXPECT_TRUE(rep.has_ack());
+  server.reset();
+  req.mutable_advance()->set_steps(1);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    client.call(req, rep);
+    FAIL() << "expected a TimeoutError";
+  } catch (const TimeoutError& e) {
+    EXPECT_NE(std::string(e.what()).find("the echo server"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+  // The client is usable after a timeout (its socket was rebuilt).
+  EXPECT_THROW(client.call(req, rep), TimeoutError);
+}
+
+TEST_P(Transport, WrongRoleIsReported) {
+  EchoServer server(ctx, endpoint_for(GetParam()));
+  Client client(ctx, server.endpoint(), {.peer_name = "echo", .timeout = std::chrono::milliseconds(5000)});
+  EXPECT_THROW(client.handshake(v1::ROLE_ORCHESTRATOR, v1::ROLE_DEM_ADAPTER), TransportError);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTransports, Transport, ::testing::Values("inproc", "ipc", "tcp"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+TEST(TransportErrors, BindingABadEndpointSaysWhich) {
+  Context ctx;
+  try {
+    Server s(ctx, "tcp://no-such-host-name:1", {.name = "lbm_server"});
+    FAIL();
+  } catch (const TransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("lbm_server"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace bdl::protocol

@@ -1,0 +1,15 @@
+# Validation: physics against analytic solutions and cited references, each
+# file naming its source and tolerance.
+add_executable(lbm_validation_tests lbm_channel_test.cpp)
+target_link_libraries(lbm_validation_tests PRIVATE bdl::lbm GTest::gtest_main bdl::warnings)
+gtest_discover_tests(lbm_validation_tests TEST_PREFIX "validation.lbm." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 300)
+
+add_executable(poiseuille_validation_tests poiseuille_test.cpp)
+target_link_libraries(poiseuille_validation_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(poiseuille_validation_tests PRIVATE
+  BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(poiseuille_validation_tests orchestrator lbm_server)
+gtest_discover_tests(poiseuille_validation_tests TEST_PREFIX "validation.poiseuille." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 600)

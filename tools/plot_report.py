@@ -1,0 +1,336 @@
+#!/usr/bin/python3
+"""Plots the results of one finished bdl run (called by `orchestrator report DIR`).
+
+    tools/plot_report.py DIR
+
+Reads DIR/summary.json, picks the plots for its "kind" and writes PNG files into
+DIR, one path per line on standard output. The CSV columns are those of
+DESIGN.md section 6. A kind's optional files that are missing are skipped with a
+note on standard error; a missing DIR, summary.json or required file is an error
+(one line on standard error, exit status 1).
+
+To add a plot: write a function `plot_x(run: Run) -> list[Path]` and list it
+under its kind in PLOTTERS.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+PROG = "plot_report"
+
+
+class ReportError(Exception):
+    """A problem that makes the report impossible; one line for the user."""
+
+
+@dataclass
+class Run:
+    dir: Path
+    summary: dict
+
+    @property
+    def name(self) -> str:
+        return str(self.summary.get("name") or self.dir.name)
+
+
+def note(msg: str) -> None:
+    print(f"{PROG}: {msg}", file=sys.stderr)
+
+
+def read_csv(path: Path, required: list[str], optional: list[str] = ()) -> dict[str, np.ndarray]:
+    """Columns of a CSV file as float arrays; empty cells become NaN.
+
+    Raises FileNotFoundError if the file is absent and ReportError if a required
+    column is missing or a cell is not a number.
+    """
+    with path.open(newline="") as f:
+        reader = csv.DictReader(f)
+        header = [h.strip() for h in (reader.fieldnames or [])]
+        missing = [c for c in required if c not in header]
+        if missing:
+            raise ReportError(f"{path}: missing column(s) {', '.join(missing)}")
+        wanted = [c for c in list(required) + list(optional) if c in header]
+        cols: dict[str, list[float]] = {c: [] for c in wanted}
+        for lineno, row in enumerate(reader, start=2):
+            row = {(k or "").strip(): v for k, v in row.items()}
+            for c in wanted:
+                cell = (row.get(c) or "").strip()
+                try:
+                    cols[c].append(float(cell) if cell else math.nan)
+                except ValueError:
+                    raise ReportError(f"{path}:{lineno}: column {c}: not a number: {cell!r}") from None
+    return {c: np.asarray(v, dtype=float) for c, v in cols.items()}
+
+
+def has_data(a: np.ndarray | None) -> bool:
+    return a is not None and a.size > 0 and bool(np.isfinite(a).any())
+
+
+def save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def fmt_pct(x) -> str:
+    return "n/a" if x is None else f"{100.0 * float(x):.2f} %"
+
+
+# --------------------------------------------------------------------------- poiseuille
+
+
+def plot_profile(run: Run) -> list[Path]:
+    """Velocity profile across the channel: numeric points vs the analytic parabola
+    (the layout of the study's Fig. 4: velocity on x, position across on y)."""
+    path = run.dir / "profile.csv"
+    try:
+        d = read_csv(path, ["y", "u_numeric", "u_analytic"])
+    except FileNotFoundError:
+        raise ReportError(f"{path}: not found (a poiseuille run writes it)") from None
+    y, un, ua = d["y"], d["u_numeric"], d["u_analytic"]
+    if y.size == 0:
+        raise ReportError(f"{path}: no rows")
+
+    rel = run.summary.get("relative_error_u_max")
+    if rel is None and has_data(ua) and has_data(un):
+        ua_max = np.nanmax(np.abs(ua))
+        if ua_max > 0:
+            rel = abs(np.nanmax(np.abs(un)) - ua_max) / ua_max
+
+    fig, ax = plt.subplots(figsize=(5.5, 5.0))
+    y_mm = y * 1e3
+    # The analytic profile is a parabola: fit it exactly through the analytic
+    # column and draw it smoothly between its roots (the walls).
+    ok = np.isfinite(y) & np.isfinite(ua)
+    drawn = False
+    if ok.sum() >= 3:
+        coeff = np.polyfit(y[ok], ua[ok], 2)
+        roots = np.roots(coeff)
+        if coeff[0] < 0 and np.all(np.isreal(roots)):
+            lo, hi = sorted(float(np.real(r)) for r in roots)
+            lo, hi = min(lo, float(np.nanmin(y))), max(hi, float(np.nanmax(y)))
+            ys = np.linspace(lo, hi, 200)
+            ax.plot(np.polyval(coeff, ys), ys * 1e3, "-", color="black", label="analytic")
+            drawn = True
+    if not drawn:
+        ax.plot(ua, y_mm, "-", color="black", label="analytic")
+    ax.plot(un, y_mm, "o", color="tab:red", markersize=4, markerfacecolor="none", label="bdl (LBM)")
+
+    ax.set_xlabel("velocity u_x (m/s)")
+    ax.set_ylabel("y (mm)")
+    ax.set_xlim(left=0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best")
+    lbm = run.summary.get("lbm")
+    spacing = run.summary.get("spacing", lbm.get("spacing") if isinstance(lbm, dict) else None)
+    extra = f", h = {spacing * 1e3:g} mm" if isinstance(spacing, (int, float)) else ""
+    ax.set_title(f"{run.name}: Poiseuille profile{extra}\nrelative error of u_max: {fmt_pct(rel)}")
+    return [save(fig, run.dir / "profile.png")]
+
+
+# --------------------------------------------------------------------------- biaxial, ucs
+
+
+def plot_stress_strain(run: Run) -> list[Path]:
+    """Deviatoric stress and volumetric strain against axial strain, side by side
+    (the layout of the study's Fig. 9, one confining stress per figure)."""
+    path = run.dir / "stress_strain.csv"
+    try:
+        d = read_csv(path, ["axial_strain", "deviatoric_stress"], ["volumetric_strain"])
+    except FileNotFoundError:
+        note(f"{path}: not found, stress-strain plot skipped")
+        return []
+    ea = d["axial_strain"] * 100.0
+    q = d["deviatoric_stress"] / 1e3
+    ev = d.get("volumetric_strain")
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 4.2))
+    a1.plot(ea, q, "-", color="tab:blue")
+    peak = run.summary.get("peak_deviatoric_stress")
+    at = run.summary.get("axial_strain_at_peak")
+    if isinstance(peak, (int, float)) and isinstance(at, (int, float)):
+        a1.plot([at * 100.0], [peak / 1e3], "v", color="tab:red", label=f"peak {peak / 1e3:.1f} kPa")
+        a1.legend(loc="best")
+    a1.set_xlabel("axial strain (%)")
+    a1.set_ylabel("deviatoric stress (kPa)")
+    a1.set_title("(a) deviatoric stress")
+    a1.grid(True, alpha=0.3)
+
+    if has_data(ev):
+        a2.plot(ea, ev * 100.0, "-", color="tab:green")
+    else:
+        a2.text(0.5, 0.5, "no volumetric strain recorded", ha="center", va="center",
+                transform=a2.transAxes)
+    a2.set_xlabel("axial strain (%)")
+    a2.set_ylabel("volumetric strain (%)")
+    a2.set_title("(b) volumetric strain")
+    a2.grid(True, alpha=0.3)
+
+    kind = run.summary.get("kind", "")
+    title = f"{run.name}: {kind} test"
+    ucs = run.summary.get("ucs")
+    if isinstance(ucs, (int, float)):
+        title += f", UCS = {ucs / 1e3:.1f} kPa"
+    fig.suptitle(title)
+    return [save(fig, run.dir / "stress_strain.png")]
+
+
+# --------------------------------------------------------------------------- sedimentation
+
+
+def plot_trajectory(run: Run) -> list[Path]:
+    """Settling grain: speed against time with the terminal velocity, and the path."""
+    path = run.dir / "trajectory.csv"
+    try:
+        d = read_csv(path, ["time", "x", "y", "vx", "vy"], ["omega"])
+    except FileNotFoundError:
+        note(f"{path}: not found, trajectory plot skipped")
+        return []
+    t, x, y, vx, vy = d["time"], d["x"], d["y"], d["vx"], d["vy"]
+    speed = np.hypot(vx, vy)
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 4.2), gridspec_kw={"width_ratios": [2, 1]})
+    a1.plot(t, speed, "-", color="tab:blue", label="|v|")
+    vt = run.summary.get("terminal_velocity")
+    if isinstance(vt, (int, float)):
+        a1.axhline(vt, color="black", linestyle="--", label=f"terminal {vt:.4g} m/s")
+    tt = run.summary.get("time_to_terminal")
+    if isinstance(tt, (int, float)):
+        a1.axvline(tt, color="tab:gray", linestyle=":", label=f"99 % at {tt:.3g} s")
+    a1.set_xlabel("time (s)")
+    a1.set_ylabel("speed (m/s)")
+    a1.grid(True, alpha=0.3)
+    a1.legend(loc="best")
+
+    a2.plot(x * 1e3, y * 1e3, "-", color="tab:orange")
+    a2.set_xlabel("x (mm)")
+    a2.set_ylabel("y (mm)")
+    a2.set_aspect("equal", adjustable="datalim")
+    a2.grid(True, alpha=0.3)
+    a2.set_title("path")
+
+    re = run.summary.get("reynolds_terminal")
+    fig.suptitle(f"{run.name}: sedimentation" + (f", Re = {re:.3g}" if isinstance(re, (int, float)) else ""))
+    return [save(fig, run.dir / "trajectory.png")]
+
+
+# --------------------------------------------------------------------------- sand production
+
+TIMESERIES = ["cycle", "time", "confining_stress", "pressure_difference", "produced", "mean_stress",
+              "sxx", "syy", "sxy", "bonds_intact", "bonds_broken_tensile", "bonds_broken_shear",
+              "r_tensile", "r_shear", "max_mach", "kinetic_energy"]
+
+
+def plot_timeseries(run: Run) -> list[Path]:
+    """Loading, production and bond breakage against DEM cycles."""
+    path = run.dir / "timeseries.csv"
+    try:
+        d = read_csv(path, ["cycle"], TIMESERIES[1:])
+    except FileNotFoundError:
+        note(f"{path}: not found, time-series plot skipped")
+        return []
+    c = d["cycle"]
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(8.0, 9.0), sharex=True)
+
+    for key, label, style in [("confining_stress", "confining stress", "-"),
+                              ("mean_stress", "mean assembly stress", "--")]:
+        if has_data(d.get(key)):
+            a1.plot(c, d[key] / 1e3, style, label=label)
+    if has_data(d.get("pressure_difference")):
+        tw = a1.twinx()
+        tw.plot(c, d["pressure_difference"] / 1e3, ":", color="tab:green", label="pressure difference")
+        tw.set_ylabel("pressure difference (kPa)", color="tab:green")
+    a1.set_ylabel("stress (kPa)")
+    a1.grid(True, alpha=0.3)
+    if a1.get_lines():
+        a1.legend(loc="upper left")
+
+    if has_data(d.get("produced")):
+        a2.plot(c, d["produced"], "-", color="tab:red")
+    a2.set_ylabel("produced grains")
+    a2.grid(True, alpha=0.3)
+    for key in ("initiation_stress", "catastrophic_stress"):
+        v = run.summary.get(key)
+        if isinstance(v, (int, float)):
+            a2.text(0.01, 0.9 if key.startswith("init") else 0.78,
+                    f"{key.replace('_', ' ')}: {v / 1e3:.0f} kPa", transform=a2.transAxes)
+
+    for key, label in [("bonds_broken_tensile", "broken in tension"), ("bonds_broken_shear", "broken in shear")]:
+        if has_data(d.get(key)):
+            a3.plot(c, d[key], "-", label=label)
+    a3.set_ylabel("broken bonds")
+    a3.set_xlabel("DEM cycle")
+    a3.grid(True, alpha=0.3)
+    if a3.get_lines():
+        a3.legend(loc="upper left")
+
+    fig.suptitle(f"{run.name}: sand production")
+    return [save(fig, run.dir / "timeseries.png")]
+
+
+# --------------------------------------------------------------------------- dispatch
+
+PLOTTERS = {
+    "poiseuille": [plot_profile],
+    "biaxial": [plot_stress_strain],
+    "ucs": [plot_stress_strain],
+    "sedimentation": [plot_trajectory],
+    "sand_production": [plot_timeseries],
+    "permeability": [],  # scalar results only (summary.json)
+}
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) != 2 or argv[1] in ("-h", "--help"):
+        print(f"usage: {Path(argv[0]).name} DIR", file=sys.stderr)
+        return 2
+    run_dir = Path(argv[1])
+    try:
+        if not run_dir.is_dir():
+            raise ReportError(f"{run_dir}: no such run folder")
+        summary_path = run_dir / "summary.json"
+        if not summary_path.is_file():
+            raise ReportError(f"{summary_path}: not found (is this a finished run folder?)")
+        try:
+            summary = json.loads(summary_path.read_text())
+        except json.JSONDecodeError as e:
+            raise ReportError(f"{summary_path}:{e.lineno}: invalid JSON: {e.msg}") from None
+        if not isinstance(summary, dict):
+            raise ReportError(f"{summary_path}: expected a JSON object")
+        kind = summary.get("kind")
+        if kind is None:
+            raise ReportError(f"{summary_path}: no \"kind\" key")
+        if kind not in PLOTTERS:
+            raise ReportError(f"{summary_path}: unknown kind {kind!r} (known: {', '.join(PLOTTERS)})")
+        run = Run(run_dir, summary)
+        written: list[Path] = []
+        for plot in PLOTTERS[kind]:
+            written += plot(run)
+        if not written:
+            note(f"{run_dir}: nothing to plot for kind {kind}")
+        for p in written:
+            print(p)
+        return 0
+    except ReportError as e:
+        note(str(e))
+        return 1
+    except OSError as e:
+        note(f"{e.filename or run_dir}: {e.strerror or e}")
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
