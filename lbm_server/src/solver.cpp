@@ -221,8 +221,8 @@ void Solver::Impl::map_particles(const ParticleView& pv) {
     }
     for (const auto& cc : coverage) {
       int i = cc.i, j = cc.j;
-      if (p.periodic_x) i = ((i % nx) + nx) % nx;
-      if (p.periodic_y) j = ((j % ny) + ny) % ny;
+      if (p.periodic_x) i = i < 0 ? i + nx : (i >= nx ? i - nx : i);  // a shape spans less than the lattice
+      if (p.periodic_y) j = j < 0 ? j + ny : (j >= ny ? j - ny : j);
       if (i < 0 || j < 0 || i >= nx || j >= ny) continue;
       const auto n = static_cast<std::uint32_t>(i + nx * j);
       const double rx = cc.i + 0.5 - xc, ry = cc.j + 0.5 - yc;
