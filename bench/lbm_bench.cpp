@@ -9,6 +9,7 @@
 //              hydraulic radius multiplier 0.8) mapped and moving every step:
 //              coverage, solid velocity, the PSM collision and the forces
 // MLUPS counts every lattice node once per step (nx * nx * steps / s).
+// --only fluid|psm runs one part (for profiling); the other reads 0.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -33,6 +34,7 @@ struct Args {
   int steps = 200;
   int threads = 1;
   int grains = 2000;
+  bool fluid = true, psm = true;  // --only fluid|psm for profiling one part
 };
 
 Args parse(int argc, char** argv) {
@@ -49,8 +51,13 @@ Args parse(int argc, char** argv) {
     else if (!std::strcmp(argv[k], "--steps")) a.steps = next();
     else if (!std::strcmp(argv[k], "--threads")) a.threads = next();
     else if (!std::strcmp(argv[k], "--grains")) a.grains = next();
+    else if (!std::strcmp(argv[k], "--only") && k + 1 < argc) {
+      const std::string what = argv[++k];
+      a.fluid = what == "fluid";
+      a.psm = what == "psm";
+    }
     else {
-      std::fprintf(stderr, "usage: lbm_bench [--nx N] [--steps N] [--threads N] [--grains N]\n");
+      std::fprintf(stderr, "usage: lbm_bench [--nx N] [--steps N] [--threads N] [--grains N] [--only fluid|psm]\n");
       std::exit(2);
     }
   }
@@ -154,14 +161,14 @@ PsmResult time_psm(const Args& a) {
 
 int main(int argc, char** argv) {
   const Args a = parse(argc, argv);
-  const double bgk = time_fluid_only(a, bdl::lbm::Collision::bgk);
-  const double trt = time_fluid_only(a, bdl::lbm::Collision::trt);
-  const PsmResult psm = time_psm(a);
+  const double bgk = a.fluid ? time_fluid_only(a, bdl::lbm::Collision::bgk) : 0.0;
+  const double trt = a.fluid ? time_fluid_only(a, bdl::lbm::Collision::trt) : 0.0;
+  const PsmResult psm = a.psm ? time_psm(a) : PsmResult{0.0, 0, 0};
   std::printf(
       "{\"bench\":\"lbm\",\"nx\":%d,\"ny\":%d,\"steps\":%d,\"threads\":%d,\"precision\":\"fp64\","
       "\"mlups_bgk\":%.2f,\"mlups_trt\":%.2f,\"mlups_psm\":%.2f,\"grains\":%zu,\"psm_cells\":%zu,"
       "\"psm_cell_fraction\":%.4f,\"psm_over_bgk\":%.3f}\n",
       a.nx, a.nx, a.steps, a.threads, bgk, trt, psm.mlups, psm.grains, psm.psm_cells,
-      static_cast<double>(psm.psm_cells) / (static_cast<double>(a.nx) * a.nx), psm.mlups / bgk);
+      static_cast<double>(psm.psm_cells) / (static_cast<double>(a.nx) * a.nx), bgk > 0 ? psm.mlups / bgk : 0.0);
   return 0;
 }

@@ -50,9 +50,13 @@ struct Solver::Impl {
   bool has_force = false;
 
   // Immersed boundary state. gamma/B/us are dense so the kernel can read them
-  // by index; only cells in `touched` are nonzero.
+  // by index; only cells stamped with the current epoch hold this exchange's values.
   std::vector<double> gamma, weight, usx, usy, mom_x, mom_y;
-  std::vector<std::uint8_t> solid_mask;
+  // stamp[n] == epoch marks the cells touched in this exchange: nothing has
+  // to be cleared between exchanges, a new epoch invalidates them all.
+  std::vector<std::uint32_t> stamp;
+  std::uint32_t epoch = 0;
+  bool mapped = false;  // the last step carried particles
   std::vector<std::uint32_t> touched;
   std::vector<Entry> entries;
   std::vector<CellCoverage> coverage;
@@ -182,18 +186,19 @@ Solver::Impl::Impl(const SolverParams& params) : p(params) {
 }
 
 void Solver::Impl::clear_particles() {
-  for (auto n : touched) {
-    gamma[n] = weight[n] = usx[n] = usy[n] = mom_x[n] = mom_y[n] = 0.0;
-    solid_mask[n] = 0;
-  }
   touched.clear();
   entries.clear();
+  mapped = false;
+  if (++epoch == 0) {  // wrapped after 2^32 exchanges: old stamps could match again
+    std::fill(stamp.begin(), stamp.end(), 0u);
+    epoch = 1;
+  }
 }
 
 void Solver::Impl::map_particles(const ParticleView& pv) {
   if (gamma.empty()) {
     for (auto* v : {&gamma, &weight, &usx, &usy, &mom_x, &mom_y}) v->assign(n_cells, 0.0);
-    solid_mask.assign(n_cells, 0);
+    stamp.assign(n_cells, 0u);
   }
   clear_particles();
   const double h = p.spacing_m;
@@ -229,9 +234,10 @@ void Solver::Impl::map_particles(const ParticleView& pv) {
       // Surface velocity u_s = v + omega x r at the cell centre, lattice units.
       const double ux = (pv.vx[k] - pv.omega[k] * ry * h) * inv_c;
       const double uy = (pv.vy[k] + pv.omega[k] * rx * h) * inv_c;
-      if (gamma[n] == 0.0) {
+      if (stamp[n] != epoch) {
+        stamp[n] = epoch;
         touched.push_back(n);
-        solid_mask[n] = 1;
+        gamma[n] = usx[n] = usy[n] = 0.0;
       }
       gamma[n] += cc.fraction;
       usx[n] += cc.fraction * ux;
@@ -313,7 +319,7 @@ void Solver::Impl::edge_node(const double* src, double* dst, std::uint32_t n, Su
     f[q] = src[q * n_cells + from];
   }
   d2q9::NodeOut o;
-  if (kPsm && solid_mask[n]) {
+  if (kPsm && stamp[n] == epoch) {
     o = d2q9::collide<kTrt, kForce, true, kOp>(f, relax, weight[n], usx[n], usy[n]);
     mom_x[n] = o.mx;
     mom_y[n] = o.my;
@@ -336,12 +342,13 @@ Sums Solver::Impl::sweep_impl(const double* src, double* dst) {
     if constexpr (kPsm) {
       // Split the row into runs of fluid and of particle-touched cells so
       // that only touched cells carry the solid term.
-      const std::uint8_t* m = solid_mask.data() + static_cast<std::size_t>(nx) * j;
+      const std::uint32_t* m = stamp.data() + static_cast<std::size_t>(nx) * j;
+      const std::uint32_t now = epoch;
       int i = 1;
       while (i < nx - 1) {
         int e = i;
-        const std::uint8_t kind = m[i];
-        while (e < nx - 1 && m[e] == kind) ++e;
+        const bool kind = m[i] == now;
+        while (e < nx - 1 && (m[e] == now) == kind) ++e;
         if (kind) {
           row_span<kTrt, kForce, true, kOp>(src, dst, j, i, e, s);
         } else {
@@ -480,12 +487,13 @@ void Solver::step(const ParticleView& particles, const ForceView& out) {
   require(out.fx.size() == n && out.fy.size() == n && out.torque.size() == n,
           "lbm: force arrays differ in length from the particle arrays");
   impl_->map_particles(particles);
-  impl_->sweep(!impl_->touched.empty());
+  impl_->mapped = !impl_->touched.empty();
+  impl_->sweep(impl_->mapped);
   impl_->forces(particles, out);
 }
 
 void Solver::step() {
-  if (!impl_->touched.empty()) impl_->clear_particles();
+  if (impl_->mapped) impl_->clear_particles();
   impl_->sweep(false);
 }
 
@@ -598,7 +606,7 @@ Fields Solver::fields() const {
     out.pressure_pa[n] = I.units.density_lattice_to_gauge_pressure(rho);
     out.ux_m_s[n] = I.units.velocity_to_si((jx - fx) / rho);
     out.uy_m_s[n] = I.units.velocity_to_si((jy - fy) / rho);
-    out.solid_fraction[n] = I.gamma.empty() ? 0.0 : std::min(1.0, I.gamma[n]);
+    out.solid_fraction[n] = I.mapped && I.stamp[n] == I.epoch ? std::min(1.0, I.gamma[n]) : 0.0;
   }
   return out;
 }
