@@ -134,8 +134,8 @@ def plot_profile(run: Run) -> list[Path]:
     ax.set_xlim(left=0)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best")
-    lbm = run.summary.get("lbm")
-    spacing = run.summary.get("spacing", lbm.get("spacing") if isinstance(lbm, dict) else None)
+    numerics = run.summary.get("numerics")
+    spacing = numerics.get("h_m") if isinstance(numerics, dict) else None
     extra = f", h = {spacing * 1e3:g} mm" if isinstance(spacing, (int, float)) else ""
     ax.set_title(f"{run.name}: Poiseuille profile{extra}\nrelative error of u_max: {fmt_pct(rel)}")
     return [save(fig, run.dir / "profile.png")]
