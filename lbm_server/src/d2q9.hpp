@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 
 namespace bdl::lbm::d2q9 {
 
@@ -20,6 +21,17 @@ inline void equilibrium(double rho, double ux, double uy, double (&feq)[Q]) {
   for (int q = 0; q < Q; ++q) {
     const double eu = ex[q] * ux + ey[q] * uy;
     feq[q] = w[q] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - u2);
+  }
+}
+
+// Density and momentum of node n in q-major storage f[q * N + n].
+inline void moments(const double* f, std::size_t N, std::size_t n, double& rho, double& jx, double& jy) {
+  rho = jx = jy = 0;
+  for (int q = 0; q < Q; ++q) {
+    const double v = f[q * N + n];
+    rho += v;
+    jx += ex[q] * v;
+    jy += ey[q] * v;
   }
 }
 

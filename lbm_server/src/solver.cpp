@@ -396,13 +396,8 @@ void Solver::Impl::apply_pressure(double* f) {
   for (const auto& region : pressure) {
     for (std::size_t k = 0; k < region.nodes.size(); ++k) {
       const std::size_t n = region.nodes[k], m = region.from[k];
-      double rho = 0, jx = 0, jy = 0;
-      for (int q = 0; q < Q; ++q) {
-        const double v = f[q * N + m];
-        rho += v;
-        jx += ex[q] * v;
-        jy += ey[q] * v;
-      }
+      double rho, jx, jy;
+      d2q9::moments(f, N, m, rho, jx, jy);
       const double ux = jx / rho, uy = jy / rho;
       double feq[Q];
       d2q9::equilibrium(region.rho_lu, ux, uy, feq);
@@ -535,12 +530,8 @@ void Solver::velocity_lattice(std::vector<double>& ux, std::vector<double>& uy) 
   ux.resize(N);
   uy.resize(N);
   for (std::size_t n = 0; n < N; ++n) {
-    double rho = 0, jx = 0, jy = 0;
-    for (int q = 0; q < Q; ++q) {
-      rho += f[q * N + n];
-      jx += ex[q] * f[q * N + n];
-      jy += ey[q] * f[q * N + n];
-    }
+    double rho, jx, jy;
+    d2q9::moments(f, N, n, rho, jx, jy);
     ux[n] = jx / rho;
     uy[n] = jy / rho;
   }
@@ -566,15 +557,9 @@ double Solver::relative_change() const {
   const std::size_t N = impl_->n_cells;
   double max_du2 = 0, max_u2 = 0;
   for (std::size_t n = 0; n < N; ++n) {
-    double ra = 0, xa = 0, ya = 0, rb = 0, xb = 0, yb = 0;
-    for (int q = 0; q < Q; ++q) {
-      ra += a[q * N + n];
-      xa += ex[q] * a[q * N + n];
-      ya += ey[q] * a[q * N + n];
-      rb += b[q * N + n];
-      xb += ex[q] * b[q * N + n];
-      yb += ey[q] * b[q * N + n];
-    }
+    double ra, xa, ya, rb, xb, yb;
+    d2q9::moments(a, N, n, ra, xa, ya);
+    d2q9::moments(b, N, n, rb, xb, yb);
     const double uxa = xa / ra, uya = ya / ra, dx = uxa - xb / rb, dy = uya - yb / rb;
     max_du2 = std::max(max_du2, dx * dx + dy * dy);
     max_u2 = std::max(max_u2, uxa * uxa + uya * uya);
@@ -593,12 +578,8 @@ Fields Solver::fields() const {
   }
   const double fx = I.has_force ? 0.5 * I.relax.fx : 0.0, fy = I.has_force ? 0.5 * I.relax.fy : 0.0;
   for (std::size_t n = 0; n < N; ++n) {
-    double rho = 0, jx = 0, jy = 0;
-    for (int q = 0; q < Q; ++q) {
-      rho += f[q * N + n];
-      jx += ex[q] * f[q * N + n];
-      jy += ey[q] * f[q * N + n];
-    }
+    double rho, jx, jy;
+    d2q9::moments(f, N, n, rho, jx, jy);
     // With Guo forcing the stored populations are post-collision, whose
     // momentum already holds the whole step's force: the physical velocity
     // is half a step back.

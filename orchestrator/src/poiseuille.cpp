@@ -225,6 +225,14 @@ void run_poiseuille(const Case& c, LbmLink& lbm, const RunFolder& folder, json& 
   double prev_change = -1;
   std::uint64_t prev_step = 0;
   bool steady = false;
+  auto write_row = [&] {
+    TimeseriesRow row;
+    row.set("cycle", static_cast<double>(step))
+        .set("time", st.time_s())
+        .set("pressure_difference", p.pressure_difference_pa)
+        .set("max_mach", st.max_mach());
+    timeseries.row(row.values());
+  };
   while (true) {
     std::uint64_t n = std::min<std::uint64_t>(chunk, max_steps - step);
     n = std::min<std::uint64_t>(n, (step / every + 1) * every - step);
@@ -240,14 +248,7 @@ void run_poiseuille(const Case& c, LbmLink& lbm, const RunFolder& folder, json& 
     }
     summary["steps"] = step;
     summary["numerics"]["max_mach"] = st.max_mach();
-    if (step % every == 0) {
-      TimeseriesRow row;
-      row.set("cycle", static_cast<double>(step))
-          .set("time", st.time_s())
-          .set("pressure_difference", p.pressure_difference_pa)
-          .set("max_mach", st.max_mach());
-      timeseries.row(row.values());
-    }
+    if (step % every == 0) write_row();
     if (snap_every > 0 && step % snap_every == 0) {
       lbm.field(field);
       snapshot(field);
@@ -282,14 +283,7 @@ void run_poiseuille(const Case& c, LbmLink& lbm, const RunFolder& folder, json& 
   }
   spdlog::info("steady after {} steps ({} s simulated, {} wall, relative change {})", step, fixed(st.time_s(), 2),
                format_duration(elapsed), sci(st.relative_change()));
-  if (step % every != 0) {
-    TimeseriesRow row;
-    row.set("cycle", static_cast<double>(step))
-        .set("time", st.time_s())
-        .set("pressure_difference", p.pressure_difference_pa)
-        .set("max_mach", st.max_mach());
-    timeseries.row(row.values());
-  }
+  if (step % every != 0) write_row();
 
   lbm.field(field);
   if (field.nx() != conf.nx() || field.ny() != conf.ny()) {

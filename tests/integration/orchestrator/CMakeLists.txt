@@ -2,7 +2,7 @@
 # executables as separate processes.
 include(GoogleTest)
 add_executable(orchestrator_integration_tests orchestrator_test.cpp)
-target_link_libraries(orchestrator_integration_tests PRIVATE bdl::orchestrator GTest::gtest_main bdl::warnings)
+target_link_libraries(orchestrator_integration_tests PRIVATE bdl::orchestrator bdl::test_support GTest::gtest_main bdl::warnings)
 target_compile_definitions(orchestrator_integration_tests PRIVATE
   BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
   BDL_LBM_SERVER_EXE="$<TARGET_FILE:lbm_server>"

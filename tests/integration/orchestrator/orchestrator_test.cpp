@@ -2,6 +2,8 @@
 // a whole poiseuille run, a refused configuration, an external server, a
 // signal mid-run, and a sweep. (Physics accuracy is the validation suite's.)
 #include <gtest/gtest.h>
+
+#include "bdl/test/files.hpp"
 #include <signal.h>
 #include <unistd.h>
 
@@ -23,29 +25,11 @@ const std::string kOrchestrator = BDL_ORCHESTRATOR_EXE;
 const std::string kLbmServer = BDL_LBM_SERVER_EXE;
 const fs::path kSource = BDL_SOURCE_DIR;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::slurp;
 
-class TempDir {
+class TempDir : public test::TempDir {
  public:
-  TempDir() {
-    static int n = 0;
-    path_ = fs::temp_directory_path() / ("bdl-orch-it-" + std::to_string(::getpid()) + "-" + std::to_string(n++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+  TempDir() : test::TempDir("bdl-orch-it") {}
 };
 
 std::string quote(const std::string& s) {

@@ -2,6 +2,8 @@
 // server in a thread that answers with an exact parabola), and its failure
 // paths: a server that dies, a server that hangs, a signal, no steady state.
 #include <gtest/gtest.h>
+
+#include "bdl/test/files.hpp"
 #include <signal.h>
 #include <unistd.h>
 
@@ -25,29 +27,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::slurp;
 
-class TempDir {
+class TempDir : public test::TempDir {
  public:
-  TempDir() {
-    static int n = 0;
-    path_ = fs::temp_directory_path() / ("bdl-orch-" + std::to_string(::getpid()) + "-" + std::to_string(n++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+  TempDir() : test::TempDir("bdl-orch") {}
 };
 
 // A stand-in for lbm_server: the relative change decays as 1e-3 exp(-step / 400).
