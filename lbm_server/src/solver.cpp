@@ -6,6 +6,9 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "bdl/lbm/coverage.hpp"
 #include "d2q9.hpp"
@@ -57,12 +60,26 @@ struct Solver::Impl {
   std::vector<std::uint32_t> stamp;
   std::uint32_t epoch = 0;
   bool mapped = false;  // the last step carried particles
-  std::vector<std::uint32_t> touched;
-  std::vector<Entry> entries;
-  std::vector<CellCoverage> coverage;
-  std::vector<Point> lab_vertices;
-  Rasteriser rasteriser;
+  // Particles are mapped by vertical strips at least one particle wide:
+  // strips of one colour (alternating) touch disjoint cells, so the threads
+  // map them without locks, and every cell sums its contributions in the same
+  // order whatever the thread count.
+  struct Strip {
+    std::vector<std::uint32_t> particles;  // batch positions, in batch order
+    std::vector<Entry> entries;            // their covered cells
+    std::vector<std::uint32_t> touched;    // cells this strip stamped first
+    int colour = 0;
+  };
+  std::vector<Strip> strips;
+  std::size_t touched_count = 0;
+  struct Scratch {
+    std::vector<CellCoverage> coverage;
+    std::vector<Point> lab_vertices;
+    Rasteriser rasteriser;
+  };
+  std::vector<Scratch> scratch;
   std::unordered_map<std::uint32_t, HydraulicShape> shapes;
+  double max_radius_cells = 0;  // largest bounding radius of a registered shape
 
   struct PressureNodes {
     std::string name;
@@ -85,6 +102,7 @@ struct Solver::Impl {
   const double* previous() const { return a_is_current ? fb.data() : fa.data(); }
 
   void map_particles(const ParticleView& pv);
+  void map_strip(const ParticleView& pv, Strip& st, Scratch& sc);
   void clear_particles();
   void sweep(bool psm);
   template <bool kTrt, bool kForce, bool kPsm, d2q9::Op kOp>
@@ -186,8 +204,12 @@ Solver::Impl::Impl(const SolverParams& params) : p(params) {
 }
 
 void Solver::Impl::clear_particles() {
-  touched.clear();
-  entries.clear();
+  for (auto& st : strips) {
+    st.particles.clear();
+    st.entries.clear();
+    st.touched.clear();
+  }
+  touched_count = 0;
   mapped = false;
   if (++epoch == 0) {  // wrapped after 2^32 exchanges: old stamps could match again
     std::fill(stamp.begin(), stamp.end(), 0u);
@@ -199,32 +221,87 @@ void Solver::Impl::map_particles(const ParticleView& pv) {
   if (gamma.empty()) {
     for (auto* v : {&gamma, &weight, &usx, &usy, &mom_x, &mom_y}) v->assign(n_cells, 0.0);
     stamp.assign(n_cells, 0u);
+    scratch.resize(static_cast<std::size_t>(p.threads));
   }
   clear_particles();
   const double h = p.spacing_m;
-  const double x0 = p.domain.x_min, y0 = p.domain.y_min;
-  const double inv_c = 1.0 / units.c();
+  const double x0 = p.domain.x_min;
+
+  // Strips wider than a particle's bounding box (plus a cell of rounding):
+  // a particle centred in strip k touches at most strips k - 1 .. k + 1.
+  const int min_width = static_cast<int>(std::ceil(2.0 * max_radius_cells)) + 2;
+  // The partition depends on geometry only, never on the thread count.
+  int n_strips = std::max(1, nx / min_width);
+  if (n_strips < 4) n_strips = 1;
+  if (static_cast<int>(strips.size()) != n_strips) strips.assign(static_cast<std::size_t>(n_strips), Strip{});
+  for (int k = 0; k < n_strips; ++k) {
+    // With an odd count on a periodic axis the last strip borders strip 0.
+    strips[static_cast<std::size_t>(k)].colour = (p.periodic_x && n_strips % 2 == 1 && k == n_strips - 1) ? 2 : k % 2;
+  }
+  const double strip_width = static_cast<double>(nx) / n_strips;
   for (std::size_t k = 0; k < pv.size(); ++k) {
-    const auto it = shapes.find(pv.shape[k]);
-    if (it == shapes.end()) {
+    if (!shapes.count(pv.shape[k])) {
       throw std::invalid_argument("lbm: particle " + std::to_string(pv.id[k]) +
                                   " refers to unregistered shape " + std::to_string(pv.shape[k]));
     }
-    const HydraulicShape& s = it->second;
+    double xc = (pv.x[k] - x0) / h;
+    if (p.periodic_x) xc -= nx * std::floor(xc / nx);
+    const int sidx = std::clamp(static_cast<int>(xc / strip_width), 0, n_strips - 1);
+    strips[static_cast<std::size_t>(sidx)].particles.push_back(static_cast<std::uint32_t>(k));
+  }
+
+  const int threads = p.threads;
+  for (int colour = 0; colour < 3; ++colour) {
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (threads > 1 && n_strips > 1)
+    for (int k = 0; k < n_strips; ++k) {
+      Strip& st = strips[static_cast<std::size_t>(k)];
+      if (st.colour != colour) continue;
+#ifdef _OPENMP
+      Scratch& sc = scratch[static_cast<std::size_t>(omp_get_thread_num())];
+#else
+      Scratch& sc = scratch[0];
+#endif
+      map_strip(pv, st, sc);
+    }
+  }
+
+  const double tm = p.tau - 0.5;
+  const bool b1 = p.weighting == Weighting::b1;
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (threads > 1 && n_strips > 1) \
+    reduction(+ : touched_count)
+  for (int k = 0; k < n_strips; ++k) {
+    for (auto n : strips[static_cast<std::size_t>(k)].touched) {
+      // Overlapping shapes share a cell: their coverage-weighted mean velocity
+      // moves the solid, and each gets the share of the force of its coverage.
+      usx[n] /= gamma[n];
+      usy[n] /= gamma[n];
+      const double g = std::min(gamma[n], 1.0);
+      weight[n] = b1 ? g * tm / ((1.0 - g) + tm) : g;
+    }
+    touched_count += strips[static_cast<std::size_t>(k)].touched.size();
+  }
+}
+
+void Solver::Impl::map_strip(const ParticleView& pv, Strip& st, Scratch& sc) {
+  const double h = p.spacing_m;
+  const double x0 = p.domain.x_min, y0 = p.domain.y_min;
+  const double inv_c = 1.0 / units.c();
+  for (const std::uint32_t k : st.particles) {
+    const HydraulicShape& s = shapes.find(pv.shape[k])->second;
     const double xc = (pv.x[k] - x0) / h, yc = (pv.y[k] - y0) / h;
-    coverage.clear();
+    sc.coverage.clear();
     if (s.vertices.empty()) {
-      rasteriser.disc(xc, yc, s.radius, coverage);
+      sc.rasteriser.disc(xc, yc, s.radius, sc.coverage);
     } else {
       const double c = std::cos(pv.angle[k]), sn = std::sin(pv.angle[k]);
-      lab_vertices.resize(s.vertices.size());
+      sc.lab_vertices.resize(s.vertices.size());
       for (std::size_t v = 0; v < s.vertices.size(); ++v) {
         const Point b = s.vertices[v];
-        lab_vertices[v] = {xc + c * b.x - sn * b.y, yc + sn * b.x + c * b.y};
+        sc.lab_vertices[v] = {xc + c * b.x - sn * b.y, yc + sn * b.x + c * b.y};
       }
-      rasteriser.polygon(lab_vertices, coverage);
+      sc.rasteriser.polygon(sc.lab_vertices, sc.coverage);
     }
-    for (const auto& cc : coverage) {
+    for (const auto& cc : sc.coverage) {
       int i = cc.i, j = cc.j;
       if (p.periodic_x) i = i < 0 ? i + nx : (i >= nx ? i - nx : i);  // a shape spans less than the lattice
       if (p.periodic_y) j = j < 0 ? j + ny : (j >= ny ? j - ny : j);
@@ -236,23 +313,14 @@ void Solver::Impl::map_particles(const ParticleView& pv) {
       const double uy = (pv.vy[k] + pv.omega[k] * rx * h) * inv_c;
       if (stamp[n] != epoch) {
         stamp[n] = epoch;
-        touched.push_back(n);
+        st.touched.push_back(n);
         gamma[n] = usx[n] = usy[n] = 0.0;
       }
       gamma[n] += cc.fraction;
       usx[n] += cc.fraction * ux;
       usy[n] += cc.fraction * uy;
-      entries.push_back({n, static_cast<std::uint32_t>(k), cc.fraction, rx, ry});
+      st.entries.push_back({n, k, cc.fraction, rx, ry});
     }
-  }
-  const double tm = p.tau - 0.5;
-  for (auto n : touched) {
-    // Overlapping shapes share a cell: their coverage-weighted mean velocity
-    // moves the solid, and each gets the share of the force of its coverage.
-    usx[n] /= gamma[n];
-    usy[n] /= gamma[n];
-    const double g = std::min(gamma[n], 1.0);
-    weight[n] = p.weighting == Weighting::b1 ? g * tm / ((1.0 - g) + tm) : g;
   }
 }
 
@@ -422,15 +490,34 @@ void Solver::Impl::forces(const ParticleView& pv, const ForceView& out) const {
   std::fill(out.fx.begin(), out.fx.end(), 0.0);
   std::fill(out.fy.begin(), out.fy.end(), 0.0);
   std::fill(out.torque.begin(), out.torque.end(), 0.0);
-  // Lattice units first; one conversion per particle at the end.
-  for (const auto& e : entries) {
-    const double share = e.gamma / gamma[e.cell];
-    // The particle receives minus the momentum the solid term gave the fluid.
-    const double fx = -share * mom_x[e.cell];
-    const double fy = -share * mom_y[e.cell];
-    out.fx[e.particle] += fx;
-    out.fy[e.particle] += fy;
-    out.torque[e.particle] += e.rx * fy - e.ry * fx;
+  const int threads = p.threads;
+  const int n_strips = static_cast<int>(strips.size());
+  // Each particle belongs to one strip: strips write disjoint outputs.
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (threads > 1 && n_strips > 1)
+  for (int k = 0; k < n_strips; ++k) {
+    // Lattice units first; one conversion per particle at the end. A
+    // particle's entries are consecutive: sum them locally, store once (the
+    // outputs of neighbouring strips share cache lines).
+    const auto& entries = strips[static_cast<std::size_t>(k)].entries;
+    std::size_t e0 = 0;
+    while (e0 < entries.size()) {
+      const std::uint32_t particle = entries[e0].particle;
+      double fx = 0, fy = 0, t = 0;
+      std::size_t e1 = e0;
+      for (; e1 < entries.size() && entries[e1].particle == particle; ++e1) {
+        const Entry& e = entries[e1];
+        const double share = e.gamma / gamma[e.cell];
+        // The particle receives minus the momentum the solid term gave the fluid.
+        const double cx = -share * mom_x[e.cell], cy = -share * mom_y[e.cell];
+        fx += cx;
+        fy += cy;
+        t += e.rx * cy - e.ry * cx;
+      }
+      out.fx[particle] = fx;
+      out.fy[particle] = fy;
+      out.torque[particle] = t;
+      e0 = e1;
+    }
   }
   for (std::size_t k = 0; k < pv.size(); ++k) {
     out.fx[k] = units.node_force_to_si(out.fx[k]);
@@ -450,7 +537,7 @@ const Units& Solver::units() const { return impl_->units; }
 int Solver::nx() const { return impl_->nx; }
 int Solver::ny() const { return impl_->ny; }
 std::uint64_t Solver::step_count() const { return impl_->steps; }
-std::size_t Solver::psm_cell_count() const { return impl_->touched.size(); }
+std::size_t Solver::psm_cell_count() const { return impl_->touched_count; }
 
 void Solver::register_shape(std::uint32_t id, const Shape& shape) {
   const double scale = impl_->p.hydraulic_radius_multiplier / impl_->p.spacing_m;
@@ -458,6 +545,7 @@ void Solver::register_shape(std::uint32_t id, const Shape& shape) {
   if (shape.vertices.empty()) {
     require(shape.radius_m > 0, "lbm: shape " + std::to_string(id) + " has no vertices and no radius");
     hs.radius = shape.radius_m * scale;
+    impl_->max_radius_cells = std::max(impl_->max_radius_cells, hs.radius);
   } else {
     const auto& v = shape.vertices;
     require(v.size() >= 3, "lbm: shape " + std::to_string(id) + " needs at least 3 vertices");
@@ -468,7 +556,10 @@ void Solver::register_shape(std::uint32_t id, const Shape& shape) {
                              " is not a convex counter-clockwise polygon (vertex " +
                              std::to_string((k + 1) % v.size()) + ")");
     }
-    for (const auto& p : v) hs.vertices.push_back({p.x * scale, p.y * scale});
+    for (const auto& p : v) {
+      hs.vertices.push_back({p.x * scale, p.y * scale});
+      impl_->max_radius_cells = std::max(impl_->max_radius_cells, std::hypot(p.x, p.y) * scale);
+    }
   }
   impl_->shapes[id] = std::move(hs);
 }
@@ -482,7 +573,7 @@ void Solver::step(const ParticleView& particles, const ForceView& out) {
   require(out.fx.size() == n && out.fy.size() == n && out.torque.size() == n,
           "lbm: force arrays differ in length from the particle arrays");
   impl_->map_particles(particles);
-  impl_->mapped = !impl_->touched.empty();
+  impl_->mapped = impl_->touched_count > 0;
   impl_->sweep(impl_->mapped);
   impl_->forces(particles, out);
 }

@@ -194,3 +194,41 @@ TEST(Solver, ParticlesOutsideTheLatticeAreIgnoredAndPeriodicImagesWrap) {
 
 }  // namespace
 }  // namespace bdl::lbm
+
+namespace bdl::lbm {
+namespace {
+
+// Threads map particles by strips; every cell must still sum its
+// contributions in one order, so forces are bit-identical for 1 and 2 threads.
+TEST(Solver, ForcesAreBitIdenticalForOneAndTwoThreads) {
+  std::vector<std::array<double, 3>> result[2];
+  for (int t = 1; t <= 2; ++t) {
+    auto p = box(96, 48);
+    p.periodic_x = p.periodic_y = true;
+    p.threads = t;
+    Solver s(p);
+    s.register_shape(0, octagon(3e-3));
+    std::vector<std::uint32_t> id, shape;
+    std::vector<double> x, y, a, vx, vy, om;
+    for (int k = 0; k < 60; ++k) {  // overlapping grains, some across the seam
+      id.push_back(static_cast<std::uint32_t>(k));
+      shape.push_back(0);
+      x.push_back(1.6e-3 * k);
+      y.push_back(24e-3 + 8e-3 * std::sin(0.7 * k));
+      a.push_back(0.3 * k);
+      vx.push_back(1e-4 * std::cos(0.1 * k));
+      vy.push_back(-1e-4);
+      om.push_back(0.01 * (k % 5));
+    }
+    std::vector<double> fx(60), fy(60), tq(60);
+    for (int n = 0; n < 50; ++n) s.step({id, shape, x, y, a, vx, vy, om}, {fx, fy, tq});
+    for (int k = 0; k < 60; ++k) result[t - 1].push_back({fx[k], fy[k], tq[k]});
+  }
+  for (int k = 0; k < 60; ++k) {
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(result[0][k][c], result[1][k][c]) << "grain " << k;
+  }
+  EXPECT_NE(result[0][10][0], 0.0);
+}
+
+}  // namespace
+}  // namespace bdl::lbm
