@@ -1,3 +1,4 @@
 # dem_adapter: the DEM process (native polygon DEM, LIGGGHTS backend).
-# Not built yet: the native DEM and the adapter executable come with their own
-# capability; this folder holds the seam so the layout is complete.
+# Built so far: the native DEM library (native/, target bdl::dem_native). The
+# backend interface and the adapter executable come with their own capability.
+add_subdirectory(native)

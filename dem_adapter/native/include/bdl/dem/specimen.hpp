@@ -1,0 +1,157 @@
+// bdl::dem specimen preparation: random placement of grains, compaction by
+// the specimen boundary to a planar void ratio, drilling of the cavity.
+//
+// Units: SI (m, Pa, N). The planar void ratio is void area / solid area of
+// the region the specimen boundary encloses.
+//
+// Randomness: every choice comes from std::mt19937_64 seeded with `seed`,
+// turned into doubles by taking the top 53 bits (so the same seed gives the
+// same specimen with any standard library).
+//
+// Rectangle (biaxial, ucs): grains are placed in a width x height rectangle;
+// four servo walls on its sides hold the compaction stress while the
+// specimen is compacted.
+//
+// Ring (sand production): grains are placed in a disc; its boundary is loaded
+// through the boundary grains: the outermost grain (largest centroid distance
+// from the centre) of each angular sector, sectors about one mean diameter
+// wide, gets the force sigma * (its share of the boundary length) * depth
+// towards the centre, the share being the sector angle times the grain's
+// outer radius (centroid distance + equivalent radius). The boundary grains
+// are detected again every `CompactionParams::check_every` cycles. The
+// specimen's area is that of the polygon through the boundary grains' outer
+// points (centroid pushed out by the equivalent radius), in sector order.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "bdl/dem/geometry.hpp"
+#include "bdl/dem/world.hpp"
+
+namespace bdl::dem {
+
+struct GrainSizes {
+  int sides = 8;                  // regular n-gon; 0 = disc
+  double diameter_min = 2.14e-3;  // m, circumscribed diameter, drawn uniform by number
+  double diameter_max = 3.56e-3;  // m
+};
+
+struct PlacementParams {
+  std::size_t count = 2000;
+  GrainSizes sizes;
+  std::uint64_t seed = 42;
+  // The region is sized so that the grains' bounding circles cover this
+  // fraction of it (random sequential placement jams near 0.55).
+  double placement_fraction = 0.45;
+  std::size_t max_attempts_per_grain = 100000;
+};
+
+struct PlacedGrain {
+  Shape shape;
+  Pose pose;
+};
+
+struct Placement {
+  std::vector<PlacedGrain> grains;  // no two bounding circles overlap
+  double solid_area = 0;            // m^2, sum of the grain areas
+  // Region used: disc of `radius` about `centre`, or the rectangle
+  // [lower_left, lower_left + (width, height)].
+  Vec2 centre, lower_left;
+  double radius = 0, width = 0, height = 0;
+};
+
+// The grains' shapes, largest first (drawn from the seed). Throws
+// std::invalid_argument for a bad size range or count.
+std::vector<Shape> draw_grains(const PlacementParams& params);
+// Random placement in a disc about `centre`, its radius from the fraction.
+Placement place_in_disc(const PlacementParams& params, Vec2 centre);
+// Random placement in a rectangle of the given aspect (height / width) whose
+// lower left corner is `lower_left`, its size from the fraction.
+Placement place_in_rectangle(const PlacementParams& params, double aspect, Vec2 lower_left);
+// Adds the placed grains to the world (at rest) and returns their ids.
+std::vector<std::uint32_t> add_grains(World& world, const Placement& placement);
+
+struct CompactionParams {
+  double stress = 12.5e3;          // Pa, boundary stress
+  double friction = 0.0;           // grain friction while compacting (the material's is restored after)
+  double target_void_ratio = 0.20;
+  double tolerance = 0.02;         // "near the target": |e - target| <= tolerance
+  double local_damping = -1;       // while compacting; < 0: the material's
+  double time_step_safety = 0.2;   // dt = safety * sqrt(m_min / k)
+  std::uint64_t max_cycles = 2000000;
+  std::uint64_t check_every = 500;  // cycles between void ratio checks (and boundary re-detection)
+  // Settled: the void ratio changed by less than settle_change over each of
+  // the last three check intervals and the unbalanced force ratio
+  // (World::unbalanced_force_ratio) is below max_unbalanced; or the void
+  // ratio has stayed that still for twenty intervals whatever the balance
+  // (frictionless polygon packings keep vibrating: see the README).
+  double settle_change = 1e-3;
+  double max_unbalanced = 0.05;
+  double wall_max_speed = 0.5;     // m/s, rectangle: the servo walls' speed cap
+};
+
+struct CompactionResult {
+  double void_ratio = 0;
+  std::uint64_t cycles = 0;
+  bool settled = false;
+  bool balanced = false;          // unbalanced force ratio below max_unbalanced at the end
+  double unbalanced = 0;          // World::unbalanced_force_ratio at the end
+  bool within_tolerance = false;  // |void_ratio - target| <= tolerance
+  double width = 0, height = 0;   // m, rectangle: reached size
+  double radius = 0;              // m, ring: radius of the disc of the reached area
+  double area = 0;                // m^2, reached specimen area
+  double boundary_stress = 0;     // Pa, mean of what the boundary applies at the end
+};
+
+// ---- rectangle ----------------------------------------------------------------
+struct RectangleWalls {
+  std::array<std::size_t, 4> index{};  // left, right, bottom, top
+};
+// Four servo walls on the sides of the rectangle, holding `stress`.
+RectangleWalls add_rectangle_walls(World& world, Vec2 lower_left, double width, double height, double stress,
+                                   double max_speed = 0.5);
+double rectangle_width(const World& world, const RectangleWalls& walls);
+double rectangle_height(const World& world, const RectangleWalls& walls);
+// (enclosed area - solid area) / solid area.
+double rectangle_void_ratio(const World& world, const RectangleWalls& walls);
+// Compacts by the walls until the void ratio settles; the walls stay servo
+// at `params.stress` afterwards, their lengths kept equal to the current sides.
+CompactionResult compact_rectangle(World& world, const RectangleWalls& walls, const CompactionParams& params);
+
+// ---- ring -------------------------------------------------------------------------
+class RingBoundary {
+ public:
+  // sector_width (m): arc length of a sector at the boundary, about one mean diameter.
+  RingBoundary(Vec2 centre, double sector_width);
+  // Finds the outermost grain of each sector.
+  void detect(const World& world);
+  // Sets the external force of every grain: sigma * share * depth towards the
+  // centre for the boundary grains, zero for the others (torques untouched).
+  void apply(World& world, double stress) const;
+  std::span<const std::uint32_t> grains() const { return ids_; }  // boundary grain ids, sector order
+  // Area inside the polygon through the boundary grains' outer points (m^2).
+  double area(const World& world) const;
+  double total_share() const;  // m, sum of the shares (about the perimeter)
+  Vec2 centre() const { return centre_; }
+
+ private:
+  Vec2 centre_;
+  double sector_width_;
+  int sectors_ = 0;
+  std::vector<std::uint32_t> ids_;
+  std::vector<double> share_;
+};
+
+double ring_void_ratio(const World& world, const RingBoundary& boundary);
+// Compacts by boundary-grain loading until the void ratio settles. The
+// boundary's loads stay applied afterwards (they are external forces).
+CompactionResult compact_ring(World& world, RingBoundary& boundary, const CompactionParams& params);
+
+// Removes the grains whose centroids lie within `radius` of `centre` (the
+// cavity) and returns their ids.
+std::vector<std::uint32_t> remove_inside(World& world, Vec2 centre, double radius);
+
+}  // namespace bdl::dem

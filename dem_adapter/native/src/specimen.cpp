@@ -1,0 +1,360 @@
+#include "bdl/dem/specimen.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace bdl::dem {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Uniform in [0, 1) from the top 53 bits: the same on every standard library.
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+void check_placement(const PlacementParams& p) {
+  if (p.count == 0) throw std::invalid_argument("placement: count must be > 0");
+  if (!(p.sizes.diameter_min > 0) || !(p.sizes.diameter_max >= p.sizes.diameter_min))
+    throw std::invalid_argument("placement: need 0 < diameter.min <= diameter.max");
+  if (p.sizes.sides != 0 && p.sizes.sides < 3)
+    throw std::invalid_argument("placement: sides must be 0 (disc) or >= 3, got " + std::to_string(p.sizes.sides));
+  if (!(p.placement_fraction > 0 && p.placement_fraction < 0.6))
+    throw std::invalid_argument("placement: placement_fraction must lie in (0, 0.6)");
+}
+
+// Uniform grid of the placed bounding circles, to test a candidate against its neighbours.
+struct PlacementGrid {
+  double x0, y0, h;
+  std::size_t nx, ny;
+  std::vector<std::vector<std::size_t>> cells;
+  PlacementGrid(double xmin, double ymin, double w, double hgt, double cell)
+      : x0(xmin), y0(ymin), h(cell), nx(static_cast<std::size_t>(w / cell) + 1),
+        ny(static_cast<std::size_t>(hgt / cell) + 1), cells(nx * ny) {}
+  std::size_t cx(double x) const {
+    return std::min(nx - 1, static_cast<std::size_t>(std::max(0.0, (x - x0) / h)));
+  }
+  std::size_t cy(double y) const {
+    return std::min(ny - 1, static_cast<std::size_t>(std::max(0.0, (y - y0) / h)));
+  }
+};
+
+template <class Sample>
+Placement place(const PlacementParams& p, Placement out, double xmin, double ymin, double w, double hgt,
+                std::mt19937_64& rng, const std::vector<Shape>& shapes, Sample sample) {
+  double r_max = 0;
+  for (const auto& s : shapes) r_max = std::max(r_max, s.bounding_radius());
+  PlacementGrid grid(xmin, ymin, w, hgt, 2 * r_max);
+  std::vector<Vec2> pos;
+  std::vector<double> rad;
+  pos.reserve(shapes.size());
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    const double r = shapes[k].bounding_radius();
+    bool placed = false;
+    for (std::size_t attempt = 0; attempt < p.max_attempts_per_grain && !placed; ++attempt) {
+      const Vec2 c = sample(r);
+      const double angle = 2 * kPi * uniform01(rng);
+      const std::size_t gx = grid.cx(c.x), gy = grid.cy(c.y);
+      bool free = true;
+      for (std::size_t jy = gy > 0 ? gy - 1 : 0; jy <= std::min(grid.ny - 1, gy + 1) && free; ++jy)
+        for (std::size_t jx = gx > 0 ? gx - 1 : 0; jx <= std::min(grid.nx - 1, gx + 1) && free; ++jx)
+          for (std::size_t q : grid.cells[jy * grid.nx + jx]) {
+            const Vec2 d = c - pos[q];
+            const double rr = r + rad[q];
+            if (dot(d, d) < rr * rr) {
+              free = false;
+              break;
+            }
+          }
+      if (!free) continue;
+      grid.cells[gy * grid.nx + gx].push_back(pos.size());
+      pos.push_back(c);
+      rad.push_back(r);
+      out.grains.push_back({shapes[k], {c.x, c.y, angle}});
+      out.solid_area += shapes[k].area();
+      placed = true;
+    }
+    if (!placed)
+      throw std::runtime_error("placement: grain " + std::to_string(k + 1) + " of " + std::to_string(shapes.size()) +
+                               " found no free place in " + std::to_string(p.max_attempts_per_grain) +
+                               " attempts; lower placement_fraction");
+  }
+  return out;
+}
+
+double circle_area(const std::vector<Shape>& shapes) {
+  double a = 0;
+  for (const auto& s : shapes) a += kPi * s.bounding_radius() * s.bounding_radius();
+  return a;
+}
+
+double solid_area(const World& world) {
+  double a = 0;
+  for (std::size_t i = 0; i < world.size(); ++i) a += world.shape(i).area();
+  return a;
+}
+
+// The loop shared by both boundaries: chunks of check_every steps until the
+// void ratio has settled.
+template <class BeforeChunk, class VoidRatio>
+CompactionResult run_compaction(World& world, const CompactionParams& p, BeforeChunk before_chunk,
+                                VoidRatio void_ratio) {
+  if (!(p.stress > 0)) throw std::invalid_argument("compaction: stress must be > 0");
+  if (p.check_every == 0) throw std::invalid_argument("compaction: check_every must be > 0");
+  if (world.size() == 0) throw std::invalid_argument("compaction: no grains");
+  const MaterialParams saved = world.params().material;
+  MaterialParams m = saved;
+  m.friction = p.friction;
+  if (p.local_damping >= 0) m.local_damping = p.local_damping;
+  world.set_material(m);
+  const double dt = world.stable_time_step(p.time_step_safety);
+  CompactionResult r;
+  double e_prev = void_ratio();
+  int quiet = 0;
+  while (r.cycles < p.max_cycles) {
+    before_chunk();
+    for (std::uint64_t k = 0; k < p.check_every; ++k) world.step(dt);
+    r.cycles += p.check_every;
+    const double e = void_ratio();
+    r.unbalanced = world.unbalanced_force_ratio();
+    quiet = std::abs(e - e_prev) < p.settle_change ? quiet + 1 : 0;
+    e_prev = e;
+    r.balanced = r.unbalanced < p.max_unbalanced;
+    if ((quiet >= 3 && r.balanced) || quiet >= 20) {
+      r.settled = true;
+      break;
+    }
+  }
+  world.set_material(saved);
+  r.void_ratio = e_prev;
+  r.within_tolerance = std::abs(r.void_ratio - p.target_void_ratio) <= p.tolerance;
+  return r;
+}
+
+}  // namespace
+
+std::vector<Shape> draw_grains(const PlacementParams& p) {
+  check_placement(p);
+  std::mt19937_64 rng(p.seed);
+  std::vector<double> d(p.count);
+  for (auto& v : d) v = p.sizes.diameter_min + (p.sizes.diameter_max - p.sizes.diameter_min) * uniform01(rng);
+  std::stable_sort(d.begin(), d.end(), [](double a, double b) { return a > b; });
+  std::vector<Shape> shapes;
+  shapes.reserve(d.size());
+  for (double v : d) shapes.push_back(p.sizes.sides == 0 ? Shape::disc(v) : Shape::regular_polygon(p.sizes.sides, v));
+  return shapes;
+}
+
+Placement place_in_disc(const PlacementParams& p, Vec2 centre) {
+  const std::vector<Shape> shapes = draw_grains(p);
+  // Positions from a stream of their own, so that the sizes do not depend on the region.
+  std::mt19937_64 rng(p.seed ^ 0x9e3779b97f4a7c15ull);
+  Placement out;
+  out.centre = centre;
+  out.radius = std::sqrt(circle_area(shapes) / p.placement_fraction / kPi);
+  const double radius = out.radius;
+  auto sample = [&](double r) {
+    const double rr = (radius - r) * std::sqrt(uniform01(rng));
+    const double a = 2 * kPi * uniform01(rng);
+    return Vec2{centre.x + rr * std::cos(a), centre.y + rr * std::sin(a)};
+  };
+  return place(p, out, centre.x - radius, centre.y - radius, 2 * radius, 2 * radius, rng, shapes, sample);
+}
+
+Placement place_in_rectangle(const PlacementParams& p, double aspect, Vec2 lower_left) {
+  if (!(aspect > 0)) throw std::invalid_argument("placement: aspect must be > 0");
+  const std::vector<Shape> shapes = draw_grains(p);
+  std::mt19937_64 rng(p.seed ^ 0x9e3779b97f4a7c15ull);
+  Placement out;
+  out.lower_left = lower_left;
+  out.width = std::sqrt(circle_area(shapes) / p.placement_fraction / aspect);
+  out.height = aspect * out.width;
+  const double w = out.width, h = out.height;
+  auto sample = [&](double r) {
+    const double x = lower_left.x + r + (w - 2 * r) * uniform01(rng);
+    const double y = lower_left.y + r + (h - 2 * r) * uniform01(rng);
+    return Vec2{x, y};
+  };
+  return place(p, out, lower_left.x, lower_left.y, w, h, rng, shapes, sample);
+}
+
+std::vector<std::uint32_t> add_grains(World& world, const Placement& placement) {
+  std::vector<std::uint32_t> ids;
+  ids.reserve(placement.grains.size());
+  for (const auto& g : placement.grains) ids.push_back(world.add_grain(g.shape, g.pose));
+  return ids;
+}
+
+// ---- rectangle ---------------------------------------------------------------------
+
+RectangleWalls add_rectangle_walls(World& world, Vec2 lower_left, double width, double height, double stress,
+                                   double max_speed) {
+  auto make = [&](Vec2 point, Vec2 normal, double length) {
+    Wall w;
+    w.point = point;
+    w.normal = normal;
+    w.length = length;
+    w.mode = WallMode::servo;
+    w.target_stress = stress;
+    w.max_speed = max_speed;
+    return world.add_wall(w);
+  };
+  RectangleWalls r;
+  r.index[0] = make(lower_left, {1, 0}, height);
+  r.index[1] = make({lower_left.x + width, lower_left.y}, {-1, 0}, height);
+  r.index[2] = make(lower_left, {0, 1}, width);
+  r.index[3] = make({lower_left.x, lower_left.y + height}, {0, -1}, width);
+  return r;
+}
+
+double rectangle_width(const World& world, const RectangleWalls& walls) {
+  const Wall& l = world.wall(walls.index[0]);
+  return dot(world.wall(walls.index[1]).point - l.point, l.normal);
+}
+
+double rectangle_height(const World& world, const RectangleWalls& walls) {
+  const Wall& b = world.wall(walls.index[2]);
+  return dot(world.wall(walls.index[3]).point - b.point, b.normal);
+}
+
+double rectangle_void_ratio(const World& world, const RectangleWalls& walls) {
+  const double s = solid_area(world);
+  return (rectangle_width(world, walls) * rectangle_height(world, walls) - s) / s;
+}
+
+CompactionResult compact_rectangle(World& world, const RectangleWalls& walls, const CompactionParams& p) {
+  for (std::size_t i : walls.index) {
+    Wall& w = world.wall(i);
+    w.mode = WallMode::servo;
+    w.target_stress = p.stress;
+    w.max_speed = p.wall_max_speed;
+  }
+  auto lengths = [&] {
+    const double w = rectangle_width(world, walls), h = rectangle_height(world, walls);
+    world.wall(walls.index[0]).length = h;
+    world.wall(walls.index[1]).length = h;
+    world.wall(walls.index[2]).length = w;
+    world.wall(walls.index[3]).length = w;
+  };
+  CompactionResult r = run_compaction(world, p, lengths, [&] { return rectangle_void_ratio(world, walls); });
+  lengths();
+  r.width = rectangle_width(world, walls);
+  r.height = rectangle_height(world, walls);
+  r.area = r.width * r.height;
+  double s = 0;
+  for (std::size_t i : walls.index) s += world.wall_stress(i);
+  r.boundary_stress = 0.25 * s;
+  return r;
+}
+
+// ---- ring -------------------------------------------------------------------------------
+
+RingBoundary::RingBoundary(Vec2 centre, double sector_width) : centre_(centre), sector_width_(sector_width) {
+  if (!(sector_width > 0)) throw std::invalid_argument("ring boundary: sector width must be > 0");
+}
+
+void RingBoundary::detect(const World& world) {
+  ids_.clear();
+  share_.clear();
+  const std::size_t n = world.size();
+  if (n == 0) return;
+  const auto x = world.x(), y = world.y();
+  double r_out = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    r_out = std::max(r_out, std::hypot(x[i] - centre_.x, y[i] - centre_.y) + world.shape(i).bounding_radius());
+  sectors_ = std::max(8, static_cast<int>(std::lround(2 * kPi * r_out / sector_width_)));
+  std::vector<std::int64_t> best(static_cast<std::size_t>(sectors_), -1);
+  std::vector<double> best_r(static_cast<std::size_t>(sectors_), -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = x[i] - centre_.x, dy = y[i] - centre_.y;
+    const double r = std::hypot(dx, dy);
+    double a = std::atan2(dy, dx);
+    if (a < 0) a += 2 * kPi;
+    const auto s = std::min(static_cast<std::size_t>(sectors_ - 1), static_cast<std::size_t>(a / (2 * kPi) * sectors_));
+    if (r > best_r[s]) {
+      best_r[s] = r;
+      best[s] = static_cast<std::int64_t>(i);
+    }
+  }
+  const double dtheta = 2 * kPi / sectors_;
+  for (std::size_t s = 0; s < best.size(); ++s) {
+    if (best[s] < 0) continue;
+    const auto i = static_cast<std::size_t>(best[s]);
+    ids_.push_back(world.ids()[i]);
+    share_.push_back(dtheta * (best_r[s] + 0.5 * world.shape(i).equivalent_diameter()));
+  }
+}
+
+void RingBoundary::apply(World& world, double stress) const {
+  auto fx = world.fx_ext();
+  auto fy = world.fy_ext();
+  std::fill(fx.begin(), fx.end(), 0.0);
+  std::fill(fy.begin(), fy.end(), 0.0);
+  const double depth = world.params().depth;
+  for (std::size_t k = 0; k < ids_.size(); ++k) {
+    if (!world.contains(ids_[k])) continue;
+    const std::size_t i = world.index_of(ids_[k]);
+    const Vec2 d{world.x()[i] - centre_.x, world.y()[i] - centre_.y};
+    const double r = norm(d);
+    if (!(r > 0)) continue;
+    const double f = stress * share_[k] * depth;
+    fx[i] = -f * d.x / r;
+    fy[i] = -f * d.y / r;
+  }
+}
+
+double RingBoundary::area(const World& world) const {
+  std::vector<Vec2> pts;
+  for (std::uint32_t gid : ids_) {
+    if (!world.contains(gid)) continue;
+    const std::size_t i = world.index_of(gid);
+    const Vec2 d{world.x()[i] - centre_.x, world.y()[i] - centre_.y};
+    const double r = norm(d);
+    if (!(r > 0)) continue;
+    pts.push_back(centre_ + ((r + 0.5 * world.shape(i).equivalent_diameter()) / r) * d);
+  }
+  if (pts.size() < 3) return 0;
+  double a2 = 0;
+  for (std::size_t k = 0; k < pts.size(); ++k) a2 += cross(pts[k] - centre_, pts[(k + 1) % pts.size()] - centre_);
+  return 0.5 * a2;
+}
+
+double RingBoundary::total_share() const {
+  double s = 0;
+  for (double v : share_) s += v;
+  return s;
+}
+
+double ring_void_ratio(const World& world, const RingBoundary& boundary) {
+  const double s = solid_area(world);
+  return (boundary.area(world) - s) / s;
+}
+
+CompactionResult compact_ring(World& world, RingBoundary& boundary, const CompactionParams& p) {
+  auto reload = [&] {
+    boundary.detect(world);
+    boundary.apply(world, p.stress);
+  };
+  reload();
+  CompactionResult r = run_compaction(world, p, reload, [&] { return ring_void_ratio(world, boundary); });
+  reload();
+  r.void_ratio = ring_void_ratio(world, boundary);
+  r.within_tolerance = std::abs(r.void_ratio - p.target_void_ratio) <= p.tolerance;
+  r.area = boundary.area(world);
+  r.radius = std::sqrt(r.area / kPi);
+  r.boundary_stress = p.stress;
+  return r;
+}
+
+std::vector<std::uint32_t> remove_inside(World& world, Vec2 centre, double radius) {
+  std::vector<std::uint32_t> gone;
+  for (std::size_t i = 0; i < world.size(); ++i)
+    if (std::hypot(world.x()[i] - centre.x, world.y()[i] - centre.y) < radius) gone.push_back(world.ids()[i]);
+  for (std::uint32_t gid : gone) world.remove(gid);
+  return gone;
+}
+
+}  // namespace bdl::dem

@@ -1,0 +1,854 @@
+#include "bdl/dem/world.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "bdl/dem/contact.hpp"
+
+namespace bdl::dem {
+
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+double sgn(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
+
+void check_material(const MaterialParams& m) {
+  auto bad = [](const std::string& what) { throw std::invalid_argument("dem material: " + what); };
+  if (!(m.density > 0) || !std::isfinite(m.density)) bad("density must be > 0");
+  if (!(m.normal_stiffness > 0) || !std::isfinite(m.normal_stiffness)) bad("normal_stiffness must be > 0");
+  if (!(m.shear_stiffness >= 0) || !std::isfinite(m.shear_stiffness)) bad("shear_stiffness must be >= 0");
+  if (!(m.friction >= 0) || !std::isfinite(m.friction)) bad("friction must be >= 0");
+  if (!(m.local_damping >= 0 && m.local_damping <= 1)) bad("local_damping must lie in 0..1");
+  if (!(m.normal_viscous_damping >= 0) || !std::isfinite(m.normal_viscous_damping))
+    bad("normal_viscous_damping must be >= 0");
+  if (!(m.shear_viscous_damping >= 0) || !std::isfinite(m.shear_viscous_damping))
+    bad("shear_viscous_damping must be >= 0");
+}
+
+// Coulomb limit on an incremental shear force: caps `fs` at `cap` (and marks
+// the contact sliding), returns the total shear force, which carries the
+// dashpot force `damping` only while the contact sticks.
+inline double coulomb_shear(double& fs, double cap, double damping, bool& sliding) {
+  if (std::abs(fs) > cap) {
+    fs = sgn(fs) * cap;
+    sliding = true;
+    return fs;
+  }
+  return fs - damping;
+}
+
+// Contact history: what a contact carries from one step to the next.
+struct History {
+  std::uint32_t ia = 0, ib = 0;  // grain indices (grain-grain) or wall index and grain index
+  double fs = 0;                 // N, shear spring force along perp(normal)
+  Vec2 normal;                   // last normal
+  bool bonded = false;
+  Vec2 anchor_a, anchor_b;       // body frames
+  double tensile_strength = 0, shear_strength = 0;
+};
+
+bool pair_less(std::uint32_t a0, std::uint32_t b0, std::uint32_t a1, std::uint32_t b1) {
+  return a0 < a1 || (a0 == a1 && b0 < b1);
+}
+
+// The outcome of one candidate pair in one step.
+struct Result {
+  bool exists = false;
+  bool broke = false;
+  BreakType type = BreakType::tensile;
+  Contact rec;
+  History hist;
+  Vec2 force;  // on b
+  double torque_a = 0, torque_b = 0;
+};
+
+}  // namespace
+
+struct World::Impl {
+  WorldParams params;
+
+  // Grain arrays (structure of arrays, ascending id).
+  std::vector<std::uint32_t> id;
+  std::vector<double> x, y, angle, vx, vy, omega, mass, inertia, bound;
+  std::vector<double> fx_ext, fy_ext, t_ext, fx_c, fy_c, t_c;
+  std::vector<char> driven;
+  std::vector<Shape> shapes;
+  std::vector<std::size_t> vert_offset;  // into wv, per grain
+  std::vector<Vec2> wv;                  // world vertices
+  std::uint32_t next_id = 0;
+
+  std::vector<Wall> walls;
+  std::vector<double> wall_fn;   // N, normal force on the wall
+  std::vector<Vec2> wall_f;      // N, total force on the wall
+  std::vector<int> wall_nc;      // contacts
+
+  // Contacts, parallel vectors in ascending (ia, ib).
+  std::vector<Contact> contacts;
+  std::vector<History> hist;
+  std::vector<WallContact> wcontacts;
+  std::vector<History> whist;
+  std::vector<BondBreak> events;
+  std::size_t broken_tensile = 0, broken_shear = 0;
+
+  // Neighbour list.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  std::vector<double> x_build, y_build;
+  bool dirty = true;
+  double skin = 0;
+  std::uint64_t builds = 0;
+  std::vector<std::size_t> cell_start, cell_items;
+
+  // Per-step work arrays.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> cand;
+  std::vector<std::int64_t> cand_prev;
+  std::vector<Result> results;
+  // One clipping scratch per thread, each on its own cache lines.
+  struct alignas(64) Scratch {
+    ClipScratch s;
+  };
+  std::vector<Scratch> scratch;
+
+  std::uint64_t cycle = 0;
+  double time = 0;
+
+  explicit Impl(const WorldParams& p) : params(p) {
+    if (!(p.depth > 0) || !std::isfinite(p.depth)) throw std::invalid_argument("dem: depth must be > 0");
+    if (p.verlet_skin < 0) throw std::invalid_argument("dem: verlet_skin must be >= 0");
+    if (p.threads < 1) throw std::invalid_argument("dem: threads must be >= 1");
+    check_material(p.material);
+    scratch.resize(static_cast<std::size_t>(p.threads));
+  }
+
+  std::size_t index_of(std::uint32_t gid) const {
+    const auto it = std::lower_bound(id.begin(), id.end(), gid);
+    if (it == id.end() || *it != gid) throw std::out_of_range("dem: no grain with id " + std::to_string(gid));
+    return static_cast<std::size_t>(it - id.begin());
+  }
+
+  std::span<const Vec2> verts(std::size_t i) const {
+    return {wv.data() + vert_offset[i], shapes[i].vertices().size()};
+  }
+
+  void update_vertices(std::size_t i) {
+    const auto bv = shapes[i].vertices();
+    if (bv.empty()) return;
+    const double c = std::cos(angle[i]), s = std::sin(angle[i]);
+    const Vec2 o{x[i], y[i]};
+    Vec2* out = wv.data() + vert_offset[i];
+    for (std::size_t k = 0; k < bv.size(); ++k) out[k] = o + rotate(bv[k], c, s);
+  }
+
+  void set_masses() {
+    const double rho = params.material.density * params.depth;
+    for (std::size_t i = 0; i < shapes.size(); ++i) {
+      mass[i] = shapes[i].area() * rho;
+      inertia[i] = shapes[i].polar_moment() * rho;
+    }
+  }
+
+  // ---- neighbour list -------------------------------------------------------
+  bool needs_rebuild() const {
+    if (dirty) return true;
+    const double lim2 = 0.25 * skin * skin;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const double dx = x[i] - x_build[i], dy = y[i] - y_build[i];
+      if (dx * dx + dy * dy > lim2) return true;
+    }
+    return false;
+  }
+
+  void build_neighbours() {
+    const std::size_t n = x.size();
+    pairs.clear();
+    x_build = x;
+    y_build = y;
+    dirty = false;
+    ++builds;
+    if (n == 0) return;
+    if (skin == 0) {
+      if (params.verlet_skin > 0) {
+        skin = params.verlet_skin;
+      } else {
+        double sum = 0;
+        for (double r : bound) sum += r;
+        skin = 0.1 * 2 * sum / static_cast<double>(n);
+      }
+    }
+    double r_max = 0, xmin = x[0], xmax = x[0], ymin = y[0], ymax = y[0];
+    for (std::size_t i = 0; i < n; ++i) {
+      r_max = std::max(r_max, bound[i]);
+      xmin = std::min(xmin, x[i]);
+      xmax = std::max(xmax, x[i]);
+      ymin = std::min(ymin, y[i]);
+      ymax = std::max(ymax, y[i]);
+    }
+    // Cells at least one interaction range wide, and not many more cells than grains.
+    double h = 2 * r_max + skin;
+    const double w = xmax - xmin, hgt = ymax - ymin;
+    h = std::max(h, std::sqrt(w * hgt / (4.0 * static_cast<double>(n) + 16.0)));
+    h = std::max(h, 1e-300);
+    const std::size_t nx = static_cast<std::size_t>(w / h) + 1;
+    const std::size_t ny = static_cast<std::size_t>(hgt / h) + 1;
+    auto cell_of = [&](std::size_t i, std::size_t& cx, std::size_t& cy) {
+      cx = std::min(nx - 1, static_cast<std::size_t>((x[i] - xmin) / h));
+      cy = std::min(ny - 1, static_cast<std::size_t>((y[i] - ymin) / h));
+    };
+    cell_start.assign(nx * ny + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::size_t cx, cy;
+      cell_of(i, cx, cy);
+      ++cell_start[cy * nx + cx + 1];
+    }
+    for (std::size_t c = 0; c < nx * ny; ++c) cell_start[c + 1] += cell_start[c];
+    cell_items.assign(n, 0);
+    {
+      std::vector<std::size_t> fill(cell_start.begin(), cell_start.end() - 1);
+      for (std::size_t i = 0; i < n; ++i) {
+        std::size_t cx, cy;
+        cell_of(i, cx, cy);
+        cell_items[fill[cy * nx + cx]++] = i;
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      std::size_t cx, cy;
+      cell_of(i, cx, cy);
+      const std::size_t x0 = cx > 0 ? cx - 1 : 0, x1 = std::min(nx - 1, cx + 1);
+      const std::size_t y0 = cy > 0 ? cy - 1 : 0, y1 = std::min(ny - 1, cy + 1);
+      for (std::size_t jy = y0; jy <= y1; ++jy)
+        for (std::size_t jx = x0; jx <= x1; ++jx) {
+          const std::size_t c = jy * nx + jx;
+          for (std::size_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
+            const std::size_t j = cell_items[q];
+            if (j <= i) continue;
+            const double dx = x[j] - x[i], dy = y[j] - y[i], r = bound[i] + bound[j] + skin;
+            if (dx * dx + dy * dy < r * r)
+              pairs.emplace_back(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
+          }
+        }
+    }
+    std::sort(pairs.begin(), pairs.end());
+  }
+
+  // ---- geometry of a grain pair -----------------------------------------------
+  ContactGeometry pair_geometry(std::size_t a, std::size_t b, ClipScratch& s) const {
+    const Vec2 ca{x[a], y[a]}, cb{x[b], y[b]};
+    const Vec2 d = cb - ca;
+    const double r = bound[a] + bound[b];
+    if (dot(d, d) >= r * r) return {};
+    const bool da = shapes[a].is_disc(), db = shapes[b].is_disc();
+    if (da && db) return disc_disc(ca, shapes[a].radius(), cb, shapes[b].radius());
+    if (!da && db) return polygon_disc(verts(a), cb, shapes[b].radius());
+    if (da && !db) {
+      ContactGeometry g = polygon_disc(verts(b), ca, shapes[a].radius());
+      g.normal = -g.normal;
+      std::swap(g.chord_start, g.chord_end);
+      return g;
+    }
+    // Cheap rejection on the line of centres (one separating-axis test):
+    // most pairs whose bounding circles overlap do not touch.
+    const double len = norm(d);
+    if (len > 0) {
+      const Vec2 u = (1.0 / len) * d;
+      double a_max = -std::numeric_limits<double>::max();
+      for (const Vec2& v : verts(a)) a_max = std::max(a_max, dot(v - ca, u));
+      double b_min = std::numeric_limits<double>::max();
+      for (const Vec2& v : verts(b)) b_min = std::min(b_min, dot(v - ca, u));
+      if (a_max <= b_min) return {};
+    }
+    return polygon_polygon(verts(a), ca, verts(b), cb, s);
+  }
+
+  Vec2 body_to_world(std::size_t i, Vec2 p) const {
+    return Vec2{x[i], y[i]} + rotate(p, std::cos(angle[i]), std::sin(angle[i]));
+  }
+  Vec2 world_to_body(std::size_t i, Vec2 p) const {
+    return rotate(p - Vec2{x[i], y[i]}, std::cos(angle[i]), -std::sin(angle[i]));
+  }
+
+  double effective_mass(std::size_t a, std::size_t b) const {
+    if (driven[a] && !driven[b]) return mass[b];
+    if (driven[b] && !driven[a]) return mass[a];
+    return mass[a] * mass[b] / (mass[a] + mass[b]);
+  }
+
+  // ---- the contact law of one grain pair ---------------------------------------
+  void pair_force(std::size_t k, double dt, ClipScratch& s) {
+    Result& res = results[k];
+    res = Result{};
+    const std::size_t a = cand[k].first, b = cand[k].second;
+    const History* prev = cand_prev[k] >= 0 ? &hist[static_cast<std::size_t>(cand_prev[k])] : nullptr;
+    const bool bonded = prev != nullptr && prev->bonded;
+    const ContactGeometry g = pair_geometry(a, b, s);
+    if (!g.touching && !bonded) return;
+
+    const MaterialParams& m = params.material;
+    History h = prev != nullptr ? *prev : History{};
+    h.ia = static_cast<std::uint32_t>(a);
+    h.ib = static_cast<std::uint32_t>(b);
+    const Vec2 ca{x[a], y[a]}, cb{x[b], y[b]};
+
+    Vec2 n, p;
+    double un;
+    if (g.touching) {
+      n = g.normal;
+      p = g.point;
+      un = g.overlap;
+    } else {
+      // A bonded pair apart: the last normal, turned with the pair's mean
+      // rotation; the signed overlap is minus the anchors' gap along it.
+      const double turn = 0.5 * (omega[a] + omega[b]) * dt;
+      n = rotate(h.normal, std::cos(turn), std::sin(turn));
+      const Vec2 pa = body_to_world(a, h.anchor_a), pb = body_to_world(b, h.anchor_b);
+      p = 0.5 * (pa + pb);
+      un = std::min(0.0, -dot(pb - pa, n));
+    }
+    const Vec2 t = perp(n);
+    const Vec2 ra = p - ca, rb = p - cb;
+    const Vec2 va{vx[a] - omega[a] * ra.y, vy[a] + omega[a] * ra.x};
+    const Vec2 vb{vx[b] - omega[b] * rb.y, vy[b] + omega[b] * rb.x};
+    const Vec2 vrel = vb - va;
+    const double vn = dot(vrel, n), vt = dot(vrel, t);
+
+    const double meff = effective_mass(a, b);
+    const double cn = 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
+    const double cs = 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
+
+    double fs = h.fs - m.shear_stiffness * vt * dt;
+    double fn_el = m.normal_stiffness * un;
+    bool still_bonded = bonded;
+    if (bonded) {
+      if (un < 0 && -fn_el > h.tensile_strength) {
+        still_bonded = false;
+        res.broke = true;
+        res.type = BreakType::tensile;
+      } else if (std::abs(fs) > h.shear_strength) {
+        still_bonded = false;
+        res.broke = true;
+        res.type = BreakType::shear;
+      }
+    }
+    if (!still_bonded && !g.touching) {
+      // A bond that broke apart leaves no contact behind.
+      res.exists = false;
+      res.rec.a = id[a];
+      res.rec.b = id[b];
+      res.rec.point = p;
+      return;
+    }
+    if (!still_bonded) fn_el = m.normal_stiffness * g.overlap;
+
+    double fn = fn_el - cn * vn;
+    bool sliding = false;
+    double fs_total;
+    if (still_bonded) {
+      fs_total = fs - cs * vt;
+    } else {
+      fn = std::max(fn, 0.0);
+      fs_total = coulomb_shear(fs, m.friction * std::max(fn_el, 0.0), cs * vt, sliding);
+    }
+
+    h.fs = fs;
+    h.normal = n;
+    h.bonded = still_bonded;
+    const Vec2 f = fn * n + fs_total * t;
+    res.exists = true;
+    res.hist = h;
+    res.force = f;
+    res.torque_b = cross(rb, f);
+    res.torque_a = -cross(ra, f);
+    Contact& c = res.rec;
+    c.a = id[a];
+    c.b = id[b];
+    c.point = p;
+    c.normal = n;
+    c.branch = cb - ca;
+    c.overlap = still_bonded ? un : g.overlap;
+    c.normal_force = fn;
+    c.shear_force = fs_total;
+    c.bonded = still_bonded;
+    c.sliding = sliding;
+    c.fallback = g.fallback;
+  }
+
+  void grain_contacts(double dt) {
+    // Candidates: the neighbour pairs plus every bonded pair (a bond is
+    // followed even if its grains drifted out of the list's range).
+    cand.clear();
+    {
+      std::size_t q = 0;
+      for (const auto& pr : pairs) {
+        while (q < hist.size() && pair_less(hist[q].ia, hist[q].ib, pr.first, pr.second)) {
+          if (hist[q].bonded) cand.emplace_back(hist[q].ia, hist[q].ib);
+          ++q;
+        }
+        cand.push_back(pr);
+      }
+      for (; q < hist.size(); ++q)
+        if (hist[q].bonded) cand.emplace_back(hist[q].ia, hist[q].ib);
+      cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+    }
+    // Previous state of each candidate (both lists ascending).
+    cand_prev.assign(cand.size(), -1);
+    {
+      std::size_t q = 0;
+      for (std::size_t k = 0; k < cand.size(); ++k) {
+        while (q < hist.size() && pair_less(hist[q].ia, hist[q].ib, cand[k].first, cand[k].second)) ++q;
+        if (q < hist.size() && hist[q].ia == cand[k].first && hist[q].ib == cand[k].second)
+          cand_prev[k] = static_cast<std::int64_t>(q);
+      }
+    }
+    results.resize(cand.size());
+    const std::int64_t nc = static_cast<std::int64_t>(cand.size());
+    const int threads = params.threads;
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1 && nc > 512)
+    for (std::int64_t k = 0; k < nc; ++k)
+      pair_force(static_cast<std::size_t>(k), dt, scratch[static_cast<std::size_t>(omp_get_thread_num())].s);
+
+    // Serial, in candidate order: forces, new contact list, events.
+    contacts.clear();
+    std::vector<History> next;
+    next.reserve(cand.size());
+    for (std::size_t k = 0; k < cand.size(); ++k) {
+      const Result& r = results[k];
+      const std::size_t a = cand[k].first, b = cand[k].second;
+      if (r.broke) {
+        events.push_back({cycle, id[a], id[b], r.rec.point, r.type});
+        (r.type == BreakType::tensile ? broken_tensile : broken_shear)++;
+      }
+      if (!r.exists) continue;
+      fx_c[b] += r.force.x;
+      fy_c[b] += r.force.y;
+      t_c[b] += r.torque_b;
+      fx_c[a] -= r.force.x;
+      fy_c[a] -= r.force.y;
+      t_c[a] += r.torque_a;
+      contacts.push_back(r.rec);
+      next.push_back(r.hist);
+    }
+    hist.swap(next);
+  }
+
+  // ---- walls ----------------------------------------------------------------
+  void wall_contacts(double dt) {
+    const MaterialParams& m = params.material;
+    std::vector<History> next;
+    std::vector<WallContact> recs;
+    std::size_t q = 0;
+    ClipScratch& s = scratch[0].s;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      const Wall& wl = walls[w];
+      wall_fn[w] = 0;
+      wall_f[w] = {};
+      wall_nc[w] = 0;
+      const double mu = wl.friction >= 0 ? wl.friction : m.friction;
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const Vec2 c{x[i], y[i]};
+        if (dot(c - wl.point, wl.normal) >= bound[i]) continue;
+        const ContactGeometry g = shapes[i].is_disc() ? halfplane_disc(wl.point, wl.normal, c, shapes[i].radius())
+                                                       : halfplane_polygon(wl.point, wl.normal, verts(i), c, s);
+        if (!g.touching) continue;
+        while (q < whist.size() && pair_less(whist[q].ia, whist[q].ib, static_cast<std::uint32_t>(w),
+                                             static_cast<std::uint32_t>(i)))
+          ++q;
+        History h;
+        if (q < whist.size() && whist[q].ia == w && whist[q].ib == i) h = whist[q];
+        h.ia = static_cast<std::uint32_t>(w);
+        h.ib = static_cast<std::uint32_t>(i);
+        const Vec2 n = g.normal, t = perp(n), r = g.point - c;
+        const Vec2 vg{vx[i] - omega[i] * r.y, vy[i] + omega[i] * r.x};
+        const Vec2 vrel = vg - wl.velocity;
+        const double vn = dot(vrel, n), vt = dot(vrel, t);
+        const double meff = mass[i];
+        const double cn = 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
+        const double cs = 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
+        const double fn_el = m.normal_stiffness * g.overlap;
+        const double fn = std::max(0.0, fn_el - cn * vn);
+        double fs = h.fs - m.shear_stiffness * vt * dt;
+        bool sliding = false;
+        const double fs_total = coulomb_shear(fs, mu * fn_el, cs * vt, sliding);
+        h.fs = fs;
+        h.normal = n;
+        const Vec2 f = fn * n + fs_total * t;
+        fx_c[i] += f.x;
+        fy_c[i] += f.y;
+        t_c[i] += cross(r, f);
+        wall_fn[w] += fn;
+        wall_f[w] = wall_f[w] - f;
+        ++wall_nc[w];
+        next.push_back(h);
+        WallContact wc;
+        wc.wall = static_cast<std::uint32_t>(w);
+        wc.grain = id[i];
+        wc.point = g.point;
+        wc.normal = n;
+        wc.overlap = g.overlap;
+        wc.normal_force = fn;
+        wc.shear_force = fs_total;
+        wc.sliding = sliding;
+        recs.push_back(wc);
+      }
+    }
+    whist.swap(next);
+    wcontacts.swap(recs);
+  }
+
+  void move_walls(double dt) {
+    const double kn = params.material.normal_stiffness;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      Wall& wl = walls[w];
+      if (wl.mode == WallMode::fixed) {
+        wl.velocity = {};
+        continue;
+      }
+      if (wl.mode == WallMode::servo) {
+        const double target = wl.target_stress * wl.length * params.depth;
+        const double err = target - wall_fn[w];  // > 0: push towards the grains
+        double v = wl.servo_gain * err / (kn * std::max(1, wall_nc[w]) * dt);
+        v = std::clamp(v, -wl.max_speed, wl.max_speed);
+        wl.velocity = v * wl.normal;
+      }
+      wl.point = wl.point + dt * wl.velocity;
+    }
+  }
+
+  void integrate(double dt) {
+    const double alpha = params.material.local_damping;
+    const Vec2 g = params.gravity;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (!driven[i]) {
+        double fx = fx_c[i] + fx_ext[i] + mass[i] * g.x;
+        double fy = fy_c[i] + fy_ext[i] + mass[i] * g.y;
+        double tq = t_c[i] + t_ext[i];
+        if (alpha > 0) {
+          fx -= alpha * std::abs(fx) * sgn(vx[i]);
+          fy -= alpha * std::abs(fy) * sgn(vy[i]);
+          tq -= alpha * std::abs(tq) * sgn(omega[i]);
+        }
+        vx[i] += fx / mass[i] * dt;
+        vy[i] += fy / mass[i] * dt;
+        omega[i] += tq / inertia[i] * dt;
+      }
+      x[i] += vx[i] * dt;
+      y[i] += vy[i] * dt;
+      angle[i] += omega[i] * dt;
+      update_vertices(i);
+    }
+  }
+
+  void step(double dt) {
+    if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("dem step: dt must be > 0");
+    if (needs_rebuild()) build_neighbours();
+    std::fill(fx_c.begin(), fx_c.end(), 0.0);
+    std::fill(fy_c.begin(), fy_c.end(), 0.0);
+    std::fill(t_c.begin(), t_c.end(), 0.0);
+    grain_contacts(dt);
+    wall_contacts(dt);
+    integrate(dt);
+    move_walls(dt);
+    ++cycle;
+    time += dt;
+  }
+
+  std::size_t bond_all(const BondParams& bp) {
+    if (!(bp.tensile_strength >= 0) || !(bp.shear_strength >= 0))
+      throw std::invalid_argument("dem bonds: strengths must be >= 0");
+    if (needs_rebuild()) build_neighbours();
+    std::vector<History> nh;
+    std::vector<Contact> nc;
+    std::size_t created = 0, q = 0;
+    ClipScratch& s = scratch[0].s;
+    auto flush_until = [&](std::uint32_t a, std::uint32_t b) {
+      while (q < hist.size() && pair_less(hist[q].ia, hist[q].ib, a, b)) {
+        nh.push_back(hist[q]);
+        nc.push_back(contacts[q]);
+        ++q;
+      }
+    };
+    for (const auto& pr : pairs) {
+      const ContactGeometry g = pair_geometry(pr.first, pr.second, s);
+      flush_until(pr.first, pr.second);
+      const bool have = q < hist.size() && hist[q].ia == pr.first && hist[q].ib == pr.second;
+      if (!g.touching) continue;
+      History h = have ? hist[q] : History{};
+      Contact c = have ? contacts[q] : Contact{};
+      if (have) ++q;
+      if (!h.bonded) {
+        ++created;
+        h.ia = pr.first;
+        h.ib = pr.second;
+        h.bonded = true;
+        h.normal = g.normal;
+        h.anchor_a = world_to_body(pr.first, g.point + (0.5 * g.overlap) * g.normal);
+        h.anchor_b = world_to_body(pr.second, g.point - (0.5 * g.overlap) * g.normal);
+        h.tensile_strength = bp.tensile_strength;
+        h.shear_strength = bp.shear_strength;
+        c.a = id[pr.first];
+        c.b = id[pr.second];
+        c.point = g.point;
+        c.normal = g.normal;
+        c.branch = Vec2{x[pr.second], y[pr.second]} - Vec2{x[pr.first], y[pr.first]};
+        c.overlap = g.overlap;
+        c.bonded = true;
+        c.fallback = g.fallback;
+      }
+      nh.push_back(h);
+      nc.push_back(c);
+    }
+    flush_until(kNone, kNone);
+    hist.swap(nh);
+    contacts.swap(nc);
+    return created;
+  }
+
+  void remove_index(std::size_t r) {
+    auto erase = [r](auto& v) { v.erase(v.begin() + static_cast<std::ptrdiff_t>(r)); };
+    const std::size_t nv = shapes[r].vertices().size();
+    const std::size_t off = vert_offset[r];
+    wv.erase(wv.begin() + static_cast<std::ptrdiff_t>(off), wv.begin() + static_cast<std::ptrdiff_t>(off + nv));
+    for (std::size_t i = r + 1; i < vert_offset.size(); ++i) vert_offset[i] -= nv;
+    erase(vert_offset);
+    erase(id);
+    erase(x);
+    erase(y);
+    erase(angle);
+    erase(vx);
+    erase(vy);
+    erase(omega);
+    erase(mass);
+    erase(inertia);
+    erase(bound);
+    erase(fx_ext);
+    erase(fy_ext);
+    erase(t_ext);
+    erase(fx_c);
+    erase(fy_c);
+    erase(t_c);
+    erase(driven);
+    erase(shapes);
+    const auto ri = static_cast<std::uint32_t>(r);
+    auto fix = [ri](std::uint32_t& v) {
+      if (v > ri) --v;
+    };
+    std::size_t w = 0;
+    for (std::size_t k = 0; k < hist.size(); ++k) {
+      if (hist[k].ia == ri || hist[k].ib == ri) continue;
+      hist[w] = hist[k];
+      contacts[w] = contacts[k];
+      fix(hist[w].ia);
+      fix(hist[w].ib);
+      ++w;
+    }
+    hist.resize(w);
+    contacts.resize(w);
+    w = 0;
+    for (std::size_t k = 0; k < whist.size(); ++k) {
+      if (whist[k].ib == ri) continue;
+      whist[w] = whist[k];
+      wcontacts[w] = wcontacts[k];
+      fix(whist[w].ib);
+      ++w;
+    }
+    whist.resize(w);
+    wcontacts.resize(w);
+    dirty = true;
+  }
+};
+
+World::World(const WorldParams& params) : impl_(std::make_unique<Impl>(params)) {}
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+const WorldParams& World::params() const { return impl_->params; }
+
+void World::set_material(const MaterialParams& material) {
+  check_material(material);
+  impl_->params.material = material;
+  impl_->set_masses();
+}
+
+std::uint32_t World::add_grain(const Shape& shape, const Pose& pose, Vec2 velocity, double omega) {
+  Impl& m = *impl_;
+  if (shape.area() <= 0) throw std::invalid_argument("dem add_grain: empty shape");
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.angle))
+    throw std::invalid_argument("dem add_grain: pose not finite");
+  if (m.next_id == kNone) throw std::length_error("dem add_grain: ids exhausted");
+  const std::uint32_t gid = m.next_id++;
+  m.id.push_back(gid);
+  m.x.push_back(pose.x);
+  m.y.push_back(pose.y);
+  m.angle.push_back(pose.angle);
+  m.vx.push_back(velocity.x);
+  m.vy.push_back(velocity.y);
+  m.omega.push_back(omega);
+  const double rho = m.params.material.density * m.params.depth;
+  m.mass.push_back(shape.area() * rho);
+  m.inertia.push_back(shape.polar_moment() * rho);
+  m.bound.push_back(shape.bounding_radius());
+  for (auto* v : {&m.fx_ext, &m.fy_ext, &m.t_ext, &m.fx_c, &m.fy_c, &m.t_c}) v->push_back(0.0);
+  m.driven.push_back(0);
+  m.vert_offset.push_back(m.wv.size());
+  m.wv.resize(m.wv.size() + shape.vertices().size());
+  m.shapes.push_back(shape);
+  m.update_vertices(m.x.size() - 1);
+  m.dirty = true;
+  return gid;
+}
+
+void World::remove(std::uint32_t gid) { impl_->remove_index(impl_->index_of(gid)); }
+std::size_t World::size() const { return impl_->id.size(); }
+bool World::contains(std::uint32_t gid) const { return std::binary_search(impl_->id.begin(), impl_->id.end(), gid); }
+std::size_t World::index_of(std::uint32_t gid) const { return impl_->index_of(gid); }
+
+std::span<const std::uint32_t> World::ids() const { return impl_->id; }
+std::span<const double> World::x() const { return impl_->x; }
+std::span<const double> World::y() const { return impl_->y; }
+std::span<const double> World::angle() const { return impl_->angle; }
+std::span<const double> World::vx() const { return impl_->vx; }
+std::span<const double> World::vy() const { return impl_->vy; }
+std::span<const double> World::omega() const { return impl_->omega; }
+std::span<const double> World::mass() const { return impl_->mass; }
+std::span<const double> World::inertia() const { return impl_->inertia; }
+std::span<double> World::fx_ext() { return impl_->fx_ext; }
+std::span<double> World::fy_ext() { return impl_->fy_ext; }
+std::span<double> World::torque_ext() { return impl_->t_ext; }
+std::span<const double> World::fx_ext() const { return impl_->fx_ext; }
+std::span<const double> World::fy_ext() const { return impl_->fy_ext; }
+std::span<const double> World::torque_ext() const { return impl_->t_ext; }
+std::span<const double> World::fx_contact() const { return impl_->fx_c; }
+std::span<const double> World::fy_contact() const { return impl_->fy_c; }
+std::span<const double> World::torque_contact() const { return impl_->t_c; }
+const Shape& World::shape(std::size_t index) const { return impl_->shapes.at(index); }
+std::span<const Vec2> World::world_vertices(std::size_t index) const { return impl_->verts(index); }
+
+void World::set_pose(std::uint32_t gid, const Pose& pose) {
+  const std::size_t i = impl_->index_of(gid);
+  impl_->x[i] = pose.x;
+  impl_->y[i] = pose.y;
+  impl_->angle[i] = pose.angle;
+  impl_->update_vertices(i);
+  impl_->dirty = true;
+}
+
+void World::set_velocity(std::uint32_t gid, Vec2 velocity, double omega) {
+  const std::size_t i = impl_->index_of(gid);
+  impl_->vx[i] = velocity.x;
+  impl_->vy[i] = velocity.y;
+  impl_->omega[i] = omega;
+}
+
+void World::set_driven(std::uint32_t gid, bool d) { impl_->driven[impl_->index_of(gid)] = d ? 1 : 0; }
+bool World::driven(std::size_t index) const { return impl_->driven.at(index) != 0; }
+
+std::size_t World::add_wall(const Wall& wall) {
+  Wall w = wall;
+  const double l = norm(w.normal);
+  if (!(l > 0) || !std::isfinite(l)) throw std::invalid_argument("dem wall: normal must be non-zero");
+  w.normal = (1.0 / l) * w.normal;
+  if (!(w.length > 0)) throw std::invalid_argument("dem wall: length must be > 0");
+  if (!(w.servo_gain > 0 && w.servo_gain <= 1)) throw std::invalid_argument("dem wall: servo_gain must lie in (0, 1]");
+  if (!(w.max_speed >= 0)) throw std::invalid_argument("dem wall: max_speed must be >= 0");
+  impl_->walls.push_back(w);
+  impl_->wall_fn.push_back(0);
+  impl_->wall_f.push_back({});
+  impl_->wall_nc.push_back(0);
+  return impl_->walls.size() - 1;
+}
+std::size_t World::wall_count() const { return impl_->walls.size(); }
+Wall& World::wall(std::size_t index) { return impl_->walls.at(index); }
+const Wall& World::wall(std::size_t index) const { return impl_->walls.at(index); }
+double World::wall_normal_force(std::size_t index) const { return impl_->wall_fn.at(index); }
+double World::wall_stress(std::size_t index) const {
+  return impl_->wall_fn.at(index) / (impl_->walls.at(index).length * impl_->params.depth);
+}
+Vec2 World::wall_force(std::size_t index) const { return impl_->wall_f.at(index); }
+
+double World::stable_time_step(double safety) const {
+  if (impl_->mass.empty()) return 0;
+  const double m_min = *std::min_element(impl_->mass.begin(), impl_->mass.end());
+  const auto& mat = impl_->params.material;
+  return safety * std::sqrt(m_min / std::max(mat.normal_stiffness, mat.shear_stiffness));
+}
+
+void World::step(double dt) { impl_->step(dt); }
+std::uint64_t World::cycle() const { return impl_->cycle; }
+double World::time() const { return impl_->time; }
+
+std::span<const Contact> World::contacts() const { return impl_->contacts; }
+std::span<const WallContact> World::wall_contacts() const { return impl_->wcontacts; }
+std::size_t World::bond_all_contacts(const BondParams& bond) { return impl_->bond_all(bond); }
+std::size_t World::bonds_intact() const {
+  std::size_t n = 0;
+  for (const auto& h : impl_->hist) n += h.bonded ? 1 : 0;
+  return n;
+}
+std::size_t World::bonds_broken(BreakType type) const {
+  return type == BreakType::tensile ? impl_->broken_tensile : impl_->broken_shear;
+}
+std::span<const BondBreak> World::events() const { return impl_->events; }
+
+Stress World::stress(double area) const {
+  if (!(area > 0)) throw std::invalid_argument("dem stress: area must be > 0");
+  Stress s;
+  for (const auto& c : impl_->contacts) {
+    const Vec2 f = c.normal_force * c.normal + c.shear_force * perp(c.normal);
+    s.xx += f.x * c.branch.x;
+    s.xy += f.x * c.branch.y;
+    s.yx += f.y * c.branch.x;
+    s.yy += f.y * c.branch.y;
+  }
+  const double v = area * impl_->params.depth;
+  s.xx /= v;
+  s.xy /= v;
+  s.yx /= v;
+  s.yy /= v;
+  return s;
+}
+
+double World::kinetic_energy() const {
+  const Impl& m = *impl_;
+  double e = 0;
+  for (std::size_t i = 0; i < m.x.size(); ++i)
+    e += 0.5 * m.mass[i] * (m.vx[i] * m.vx[i] + m.vy[i] * m.vy[i]) + 0.5 * m.inertia[i] * m.omega[i] * m.omega[i];
+  return e;
+}
+
+double World::coordination_number() const {
+  if (impl_->id.empty()) return 0;
+  return 2.0 * static_cast<double>(impl_->contacts.size()) / static_cast<double>(impl_->id.size());
+}
+
+double World::unbalanced_force_ratio() const {
+  const Impl& m = *impl_;
+  double res = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < m.x.size(); ++i) {
+    if (m.driven[i]) continue;
+    res += std::hypot(m.fx_c[i] + m.fx_ext[i] + m.mass[i] * m.params.gravity.x,
+                      m.fy_c[i] + m.fy_ext[i] + m.mass[i] * m.params.gravity.y);
+    ++n;
+  }
+  double cf = 0;
+  std::size_t nc = 0;
+  for (const auto& c : m.contacts) {
+    cf += std::hypot(c.normal_force, c.shear_force);
+    ++nc;
+  }
+  for (const auto& c : m.wcontacts) {
+    cf += std::hypot(c.normal_force, c.shear_force);
+    ++nc;
+  }
+  if (n == 0) return 0;
+  if (nc == 0 || !(cf > 0)) return 1;
+  return (res / static_cast<double>(n)) / (cf / static_cast<double>(nc));
+}
+
+std::uint64_t World::neighbour_list_builds() const { return impl_->builds; }
+double World::verlet_skin() const { return impl_->skin; }
+
+}  // namespace bdl::dem

@@ -1,0 +1,13 @@
+# Unit tests of bdl::dem_native: shapes and mass properties, contact geometry,
+# the contact law, bonds, walls, determinism and specimen preparation.
+include(GoogleTest)
+add_executable(dem_unit_tests
+  shape_test.cpp
+  contact_geometry_test.cpp
+  contact_law_test.cpp
+  bond_test.cpp
+  world_test.cpp
+  specimen_test.cpp)
+target_link_libraries(dem_unit_tests PRIVATE bdl::dem_native GTest::gtest_main bdl::warnings)
+gtest_discover_tests(dem_unit_tests TEST_PREFIX "unit.dem." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 60 LABELS unit)

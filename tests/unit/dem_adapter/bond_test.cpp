@@ -1,0 +1,198 @@
+// Bonds (acceptance item 5), against the kinematics of driven grains.
+//
+// Tensile: two bonded octagons driven apart at +-v. Once apart, the signed
+// overlap is u0 - 2 v t exactly (the anchors move with the grains), so the
+// bond must break at the first step where k_n (2 v t - u0) exceeds the
+// tensile strength: the test predicts that step and checks the event's cycle,
+// type, grain ids and position, that the largest tension carried stayed below
+// the strength and within one step's increment of it, and that after the
+// pair is pushed back together and pulled apart again it never carries
+// tension (the bond is gone for good).
+//
+// Shear: one bonded octagon driven along the common face: the shear force is
+// k_s v dt per step, so the bond breaks at the first step where that sum
+// exceeds the shear strength; the contact then slides at friction * F_n.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <numbers>
+
+#include "bdl/dem/world.hpp"
+
+namespace bdl::dem {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kD = 3e-3;
+
+struct Pair {
+  World w;
+  double dt;
+};
+
+// Octagons with faces at +-x, pressed by `pen` (m) face to face, bonded.
+Pair bonded_pair(double pen, const BondParams& bond) {
+  WorldParams p;
+  p.material.local_damping = 0;
+  p.material.friction = 0.5;
+  Pair out{World(p), 0};
+  const double h = 0.5 * kD * std::cos(kPi / 8);  // inradius
+  out.w.add_grain(Shape::regular_polygon(8, kD), {0, 0, kPi / 8});
+  out.w.add_grain(Shape::regular_polygon(8, kD), {2 * h - pen, 0, kPi / 8});
+  out.w.set_driven(0, true);
+  out.w.set_driven(1, true);
+  out.dt = out.w.stable_time_step(0.2);
+  EXPECT_EQ(out.w.bond_all_contacts(bond), 1u);
+  EXPECT_EQ(out.w.bonds_intact(), 1u);
+  return out;
+}
+
+TEST(Bond, BreaksInTensionAtTheStrengthAndNeverCarriesTensionAgain) {
+  const BondParams bond{50, 50};
+  Pair pr = bonded_pair(1e-7, bond);
+  World& w = pr.w;
+  const double kn = w.params().material.normal_stiffness;
+  const double u0 = w.contacts()[0].overlap;
+  ASSERT_GT(u0, 0);
+  // Half a newton of tension more per step.
+  const double v = 0.25 / (kn * pr.dt);
+  w.set_velocity(0, {-v, 0}, 0);
+  w.set_velocity(1, {v, 0}, 0);
+  std::uint64_t predicted = 0;
+  while (!(kn * (2 * v * static_cast<double>(predicted) * pr.dt - u0) > bond.tensile_strength)) ++predicted;
+
+  double max_tension = 0, last_tension = 0;
+  bool saw_tension = false;
+  for (int k = 0; k < 2000 && w.events().empty(); ++k) {
+    w.step(pr.dt);
+    if (!w.contacts().empty() && w.contacts()[0].normal_force < 0) {
+      saw_tension = true;
+      EXPECT_TRUE(w.contacts()[0].bonded);
+      last_tension = -w.contacts()[0].normal_force;
+      max_tension = std::max(max_tension, last_tension);
+    }
+  }
+  ASSERT_TRUE(saw_tension);
+  ASSERT_EQ(w.events().size(), 1u);
+  const BondBreak& e = w.events()[0];
+  std::cout << "[ measured ] tensile break at cycle " << e.cycle << " (predicted " << predicted
+            << "), largest tension carried " << max_tension << " N of " << bond.tensile_strength << " N\n";
+  EXPECT_EQ(e.cycle, predicted);
+  EXPECT_EQ(e.type, BreakType::tensile);
+  EXPECT_EQ(e.a, 0u);
+  EXPECT_EQ(e.b, 1u);
+  EXPECT_NEAR(e.point.x, 0.5 * (w.x()[0] + w.x()[1]), 1e-6);
+  EXPECT_NEAR(e.point.y, 0, 1e-9);
+  EXPECT_LE(max_tension, bond.tensile_strength);
+  EXPECT_GE(last_tension, bond.tensile_strength - 0.5 - 1e-6);
+  EXPECT_TRUE(w.contacts().empty());
+  EXPECT_EQ(w.bonds_intact(), 0u);
+  EXPECT_EQ(w.bonds_broken(BreakType::tensile), 1u);
+
+  // Push back into contact, then pull apart again: no tension, no new event.
+  w.set_velocity(0, {v, 0}, 0);
+  w.set_velocity(1, {-v, 0}, 0);
+  double min_fn = 0, max_fn = 0;
+  for (int k = 0; k < 600; ++k) {
+    w.step(pr.dt);
+    for (const auto& c : w.contacts()) {
+      min_fn = std::min(min_fn, c.normal_force);
+      max_fn = std::max(max_fn, c.normal_force);
+      EXPECT_FALSE(c.bonded);
+    }
+  }
+  EXPECT_GT(max_fn, 50.0);  // really pressed together again
+  w.set_velocity(0, {-v, 0}, 0);
+  w.set_velocity(1, {v, 0}, 0);
+  for (int k = 0; k < 1200; ++k) {
+    w.step(pr.dt);
+    for (const auto& c : w.contacts()) min_fn = std::min(min_fn, c.normal_force);
+  }
+  EXPECT_GE(min_fn, 0.0);
+  EXPECT_TRUE(w.contacts().empty());
+  EXPECT_EQ(w.events().size(), 1u);
+}
+
+TEST(Bond, BreaksInShearAtTheStrengthThenSlides) {
+  const BondParams bond{50, 40};
+  Pair pr = bonded_pair(1e-7, bond);
+  World& w = pr.w;
+  const double ks = w.params().material.shear_stiffness;
+  const double mu = w.params().material.friction;
+  const double v = 0.3 / (ks * pr.dt);  // 0.3 N more shear per step
+  w.set_velocity(1, {0, v}, 0);
+  std::uint64_t predicted = 0;
+  while (!(ks * v * pr.dt * static_cast<double>(predicted + 1) > bond.shear_strength)) ++predicted;
+  double max_shear = 0;
+  for (int k = 0; k < 2000 && w.events().empty(); ++k) {
+    w.step(pr.dt);
+    ASSERT_EQ(w.contacts().size(), 1u);
+    if (w.contacts()[0].bonded) max_shear = std::max(max_shear, std::abs(w.contacts()[0].shear_force));
+  }
+  ASSERT_EQ(w.events().size(), 1u);
+  const BondBreak& e = w.events()[0];
+  std::cout << "[ measured ] shear break at cycle " << e.cycle << " (predicted " << predicted
+            << "), largest shear carried " << max_shear << " N of " << bond.shear_strength << " N\n";
+  EXPECT_EQ(e.type, BreakType::shear);
+  EXPECT_EQ(e.cycle, predicted);
+  EXPECT_LE(max_shear, bond.shear_strength);
+  EXPECT_GE(max_shear, bond.shear_strength - 0.3 - 1e-6);
+  // The sliding contact left behind: Coulomb, at friction * F_n (the bond's
+  // grains still overlap by about 1e-7 m: F_n about 20 N).
+  const Contact& c = w.contacts()[0];
+  EXPECT_FALSE(c.bonded);
+  EXPECT_TRUE(c.sliding);
+  EXPECT_GT(c.normal_force, 10);
+  EXPECT_NEAR(std::abs(c.shear_force), mu * c.normal_force, 1e-12 * c.normal_force);
+  for (int k = 0; k < 200; ++k) {
+    w.step(pr.dt);
+    ASSERT_EQ(w.contacts().size(), 1u);
+    EXPECT_LE(std::abs(w.contacts()[0].shear_force), mu * w.contacts()[0].normal_force * (1 + 1e-12));
+  }
+  EXPECT_EQ(w.events().size(), 1u);
+  EXPECT_EQ(w.bonds_broken(BreakType::shear), 1u);
+}
+
+TEST(Bond, HoldsBelowTheStrength) {
+  const BondParams bond{50, 50};
+  Pair pr = bonded_pair(1e-7, bond);
+  World& w = pr.w;
+  const double kn = w.params().material.normal_stiffness;
+  const double v = 0.25 / (kn * pr.dt);
+  w.set_velocity(0, {-v, 0}, 0);
+  w.set_velocity(1, {v, 0}, 0);
+  // About 30 N of tension, then hold.
+  while (w.contacts().empty() || w.contacts()[0].normal_force > -30) w.step(pr.dt);
+  w.set_velocity(0, {0, 0}, 0);
+  w.set_velocity(1, {0, 0}, 0);
+  for (int k = 0; k < 500; ++k) w.step(pr.dt);
+  ASSERT_EQ(w.contacts().size(), 1u);
+  EXPECT_TRUE(w.contacts()[0].bonded);
+  EXPECT_LT(w.contacts()[0].overlap, 0);
+  EXPECT_NEAR(w.contacts()[0].normal_force, kn * w.contacts()[0].overlap, 1e-9);
+  EXPECT_LT(w.contacts()[0].normal_force, -30);
+  EXPECT_TRUE(w.events().empty());
+}
+
+TEST(Bond, OnlyTouchingPairsAreBondedAndRemovalLogsNothing) {
+  WorldParams p;
+  World w(p);
+  const double h = 0.5 * kD * std::cos(kPi / 8);
+  w.add_grain(Shape::regular_polygon(8, kD), {0, 0, kPi / 8});
+  w.add_grain(Shape::regular_polygon(8, kD), {2 * h - 1e-7, 0, kPi / 8});
+  w.add_grain(Shape::regular_polygon(8, kD), {0, 2 * h + 1e-5, kPi / 8});  // 10 um apart
+  EXPECT_EQ(w.bond_all_contacts({50, 50}), 1u);
+  EXPECT_EQ(w.bond_all_contacts({50, 50}), 0u);  // already bonded
+  EXPECT_EQ(w.bonds_intact(), 1u);
+  w.remove(1);
+  EXPECT_EQ(w.bonds_intact(), 0u);
+  EXPECT_TRUE(w.events().empty());
+  EXPECT_EQ(w.size(), 2u);
+  EXPECT_FALSE(w.contains(1));
+  EXPECT_EQ(w.index_of(2), 1u);
+}
+
+}  // namespace
+}  // namespace bdl::dem

@@ -1,0 +1,191 @@
+// Specimen preparation (specimen.hpp): the random placement is reproducible
+// from its seed (byte-identical poses, a different seed gives a different
+// specimen), non-overlapping (no two bounding circles intersect, checked pair
+// by pair), inside its region and within the size range; a compaction run
+// twice from the same seed is bit-identical; a ~200-grain ring compacted by
+// boundary-grain loading at 12.5 kPa settles within 0.02 of the study's void
+// ratio 0.20 (with friction 0.3 while compacting; frictionless compaction is
+// denser, as the study says); the boundary loads add up to sigma * perimeter
+// * depth; drilling removes exactly the grains whose centres lie in the
+// cavity; a rectangle compacted by four servo walls (friction 0.05) settles
+// with the walls at the compaction stress (1 %) and a dense void ratio.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <numbers>
+#include <vector>
+
+#include "bdl/dem/specimen.hpp"
+
+namespace bdl::dem {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+PlacementParams small(std::size_t count, std::uint64_t seed) {
+  PlacementParams p;
+  p.count = count;
+  p.seed = seed;
+  return p;
+}
+
+std::vector<double> poses(const Placement& pl) {
+  std::vector<double> v;
+  for (const auto& g : pl.grains) {
+    v.push_back(g.pose.x);
+    v.push_back(g.pose.y);
+    v.push_back(g.pose.angle);
+    v.push_back(g.shape.bounding_radius());
+  }
+  return v;
+}
+
+TEST(Specimen, PlacementIsReproducibleAndNonOverlapping) {
+  const PlacementParams p = small(500, 42);
+  const Placement a = place_in_disc(p, {0.01, -0.02});
+  const Placement b = place_in_disc(p, {0.01, -0.02});
+  const auto va = poses(a), vb = poses(b);
+  ASSERT_EQ(va.size(), vb.size());
+  EXPECT_EQ(std::memcmp(va.data(), vb.data(), va.size() * sizeof(double)), 0);
+  const auto vc = poses(place_in_disc(small(500, 43), {0.01, -0.02}));
+  EXPECT_NE(std::memcmp(va.data(), vc.data(), va.size() * sizeof(double)), 0);
+
+  ASSERT_EQ(a.grains.size(), 500u);
+  double solid = 0, circles = 0;
+  for (std::size_t i = 0; i < a.grains.size(); ++i) {
+    const auto& g = a.grains[i];
+    const double r = g.shape.bounding_radius();
+    EXPECT_GE(2 * r, p.sizes.diameter_min * (1 - 1e-12));
+    EXPECT_LE(2 * r, p.sizes.diameter_max * (1 + 1e-12));
+    EXPECT_EQ(g.shape.vertices().size(), 8u);
+    EXPECT_LE(std::hypot(g.pose.x - 0.01, g.pose.y + 0.02) + r, a.radius * (1 + 1e-12));
+    if (i > 0) {
+      EXPECT_LE(r, a.grains[i - 1].shape.bounding_radius());  // largest first
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      const auto& h = a.grains[j];
+      EXPECT_GE(std::hypot(g.pose.x - h.pose.x, g.pose.y - h.pose.y), r + h.shape.bounding_radius()) << i << " " << j;
+    }
+    solid += g.shape.area();
+    circles += kPi * r * r;
+  }
+  EXPECT_NEAR(a.solid_area, solid, 1e-12 * solid);
+  EXPECT_NEAR(circles / (kPi * a.radius * a.radius), p.placement_fraction, 1e-9);
+
+  const Placement rect = place_in_rectangle(small(300, 5), 2.0, {1, 2});
+  EXPECT_NEAR(rect.height, 2 * rect.width, 1e-15);
+  for (const auto& g : rect.grains) {
+    const double r = g.shape.bounding_radius();
+    EXPECT_GE(g.pose.x - r, 1 - 1e-12);
+    EXPECT_LE(g.pose.x + r, 1 + rect.width + 1e-12);
+    EXPECT_GE(g.pose.y - r, 2 - 1e-12);
+    EXPECT_LE(g.pose.y + r, 2 + rect.height + 1e-12);
+  }
+  PlacementParams bad = small(10, 1);
+  bad.sizes.diameter_min = 4e-3;
+  EXPECT_THROW((void)place_in_disc(bad, {0, 0}), std::invalid_argument);
+  bad = small(10, 1);
+  bad.sizes.sides = 2;
+  EXPECT_THROW((void)draw_grains(bad), std::invalid_argument);
+}
+
+std::vector<unsigned char> compacted_state(std::uint64_t seed) {
+  World w(WorldParams{});
+  add_grains(w, place_in_disc(small(100, seed), {0, 0}));
+  RingBoundary boundary({0, 0}, 2.85e-3);
+  CompactionParams c;
+  c.max_cycles = 2500;
+  (void)compact_ring(w, boundary, c);
+  std::vector<unsigned char> bytes;
+  for (auto s : {w.x(), w.y(), w.angle(), w.vx(), w.vy(), w.omega()}) {
+    const auto* b = reinterpret_cast<const unsigned char*>(s.data());
+    bytes.insert(bytes.end(), b, b + s.size_bytes());
+  }
+  return bytes;
+}
+
+TEST(Specimen, SameSeedGivesBitIdenticalCompaction) {
+  const auto a = compacted_state(9), b = compacted_state(9);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size()), 0);
+}
+
+TEST(Specimen, RingReachesTheStudysVoidRatio) {
+  const PlacementParams p = small(200, 1);
+  CompactionParams c;
+  c.stress = 12.5e3;
+  c.target_void_ratio = 0.20;
+  c.friction = 0.3;
+  World w(WorldParams{});
+  const Placement pl = place_in_disc(p, {0, 0});
+  add_grains(w, pl);
+  RingBoundary boundary({0, 0}, 2.85e-3);
+  const CompactionResult r = compact_ring(w, boundary, c);
+  std::cout << "[ measured ] ring, friction 0.3: void ratio " << r.void_ratio << " after " << r.cycles
+            << " cycles, radius " << r.radius << " m (placed in " << pl.radius << " m)\n";
+  EXPECT_TRUE(r.settled);
+  EXPECT_TRUE(r.within_tolerance);
+  EXPECT_NEAR(r.void_ratio, 0.20, 0.02);
+  EXPECT_LT(r.radius, 0.8 * pl.radius);
+  EXPECT_DOUBLE_EQ(w.params().material.friction, 0.6);  // restored
+  // The boundary loads: sigma * share * depth, about sigma * perimeter * depth in all.
+  double fx = 0, fy = 0, f = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    fx += w.fx_ext()[i];
+    fy += w.fy_ext()[i];
+    f += std::hypot(w.fx_ext()[i], w.fy_ext()[i]);
+  }
+  EXPECT_NEAR(f, 12.5e3 * boundary.total_share(), 1e-9 * f);
+  EXPECT_NEAR(boundary.total_share(), 2 * kPi * r.radius, 0.1 * 2 * kPi * r.radius);
+  EXPECT_LT(std::hypot(fx, fy), 0.05 * f);
+  EXPECT_GE(boundary.grains().size(), 30u);
+
+  // Bond, then drill a 10 mm cavity: exactly the grains centred inside go.
+  EXPECT_GT(w.bond_all_contacts({50, 50}), 100u);
+  std::vector<std::uint32_t> inside;
+  for (std::size_t i = 0; i < w.size(); ++i)
+    if (std::hypot(w.x()[i], w.y()[i]) < 0.01) inside.push_back(w.ids()[i]);
+  const std::size_t before = w.size();
+  const auto gone = remove_inside(w, {0, 0}, 0.01);
+  EXPECT_EQ(gone, inside);
+  EXPECT_EQ(w.size(), before - gone.size());
+  for (std::size_t i = 0; i < w.size(); ++i) EXPECT_GE(std::hypot(w.x()[i], w.y()[i]), 0.01);
+  EXPECT_TRUE(w.events().empty());
+
+  // Frictionless compaction of the same specimen, for as many cycles, is denser.
+  World w0(WorldParams{});
+  add_grains(w0, pl);
+  RingBoundary b0({0, 0}, 2.85e-3);
+  c.friction = 0;
+  c.max_cycles = r.cycles;
+  const CompactionResult r0 = compact_ring(w0, b0, c);
+  std::cout << "[ measured ] ring, frictionless: void ratio " << r0.void_ratio << " after " << r0.cycles << " cycles\n";
+  EXPECT_LT(r0.void_ratio, r.void_ratio - 0.02);
+}
+
+TEST(Specimen, RectangleSettlesUnderServoWalls) {
+  World w(WorldParams{});
+  const Placement pl = place_in_rectangle(small(200, 3), 1.0, {0, 0});
+  add_grains(w, pl);
+  const RectangleWalls walls = add_rectangle_walls(w, {0, 0}, pl.width, pl.height, 12.5e3);
+  CompactionParams c;
+  c.target_void_ratio = 0.24;  // 200 grains: the layer along the walls adds voids
+  c.friction = 0.05;
+  const CompactionResult r = compact_rectangle(w, walls, c);
+  std::cout << "[ measured ] rectangle, friction 0.05: void ratio " << r.void_ratio << " after " << r.cycles
+            << " cycles, " << r.width << " x " << r.height << " m, wall stress " << r.boundary_stress << " Pa\n";
+  EXPECT_TRUE(r.settled);
+  EXPECT_TRUE(r.within_tolerance);
+  EXPECT_LT(r.void_ratio, 0.3);
+  EXPECT_NEAR(r.boundary_stress, 12.5e3, 0.01 * 12.5e3);
+  EXPECT_NEAR(r.void_ratio, rectangle_void_ratio(w, walls), 1e-12);
+  EXPECT_NEAR(r.width, rectangle_width(w, walls), 1e-15);
+  EXPECT_LT(r.width, 0.85 * pl.width);
+  EXPECT_LT(r.height, 0.85 * pl.height);
+  for (std::size_t i : walls.index) EXPECT_EQ(w.wall(i).mode, WallMode::servo);
+}
+
+}  // namespace
+}  // namespace bdl::dem

@@ -1,0 +1,324 @@
+// World: determinism (acceptance item 7: two runs of the same inputs, and a
+// run on two threads, compared byte for byte, for a loose box of mixed grains
+// and for a compacted, bonded and overloaded ring specimen), the integrator against the
+// closed-form central-difference sequences (free fall, local damping), the
+// time step formula, walls (moving at a prescribed velocity; a servo wall
+// holding its target stress), the Love-Weber stress of a pressed pair against
+// the hand sum, kinetic energy and coordination number, removal of grains,
+// the neighbour list rebuild rule and the parameter checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "bdl/dem/specimen.hpp"
+#include "bdl/dem/world.hpp"
+
+namespace bdl::dem {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Wall make_wall(Vec2 point, Vec2 normal, double length) {
+  Wall w;
+  w.point = point;
+  w.normal = normal;
+  w.length = length;
+  return w;
+}
+
+// A box of 4 walls around a square grid of ~300 grains: faces-aligned
+// octagons and discs touching their neighbours (overlap 3e-8 m), irregular
+// pentagons loose in their cells with random velocities, gravity, and a servo
+// top wall; bonded after 1000 steps, run on while bonds break. It exercises
+// every contact type, bonds, breaks and the threaded contact loop (over 512
+// candidate pairs).
+std::vector<unsigned char> run_assembly(int threads, int steps) {
+  WorldParams p;
+  p.threads = threads;
+  p.gravity = {0, -9.81};
+  p.material.normal_viscous_damping = 0.05;
+  p.material.shear_viscous_damping = 0.02;
+  World w(p);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  const int nx = 18, ny = 17;
+  const double pitch = 3.0e-3, touch = pitch * (1 + 1e-5);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const Pose pose{pitch * (i + 0.5), pitch * (j + 0.5), kPi / 8};
+      const Vec2 vel{0.5 * (u(rng) - 0.5), 0.5 * (u(rng) - 0.5)};
+      const int kind = (i * 7 + j * 3) % 5;
+      if (kind <= 1) {
+        w.add_grain(Shape::regular_polygon(8, touch / std::cos(kPi / 8)), pose);
+      } else if (kind == 2) {
+        std::vector<Vec2> v;
+        for (int k = 0; k < 5; ++k) {
+          const double a = 2 * kPi * (k + 0.3 * (u(rng) - 0.5)) / 5;
+          v.push_back({0.42 * pitch * std::cos(a), 0.42 * pitch * std::sin(a)});
+        }
+        w.add_grain(Shape::polygon(v), {pose.x, pose.y, 2 * kPi * u(rng)}, vel, 10 * (u(rng) - 0.5));
+      } else {
+        w.add_grain(Shape::disc(touch), pose);
+      }
+    }
+  const double width = nx * pitch;
+  Wall floor = make_wall({0, 0}, {0, 1}, width);
+  Wall left = make_wall({0, 0}, {1, 0}, ny * pitch);
+  Wall right = make_wall({width, 0}, {-1, 0}, ny * pitch);
+  Wall top = make_wall({0, ny * pitch + 0.01e-3}, {0, -1}, width);
+  top.mode = WallMode::servo;
+  top.target_stress = 2e5;
+  top.max_speed = 0.2;
+  w.add_wall(floor);
+  w.add_wall(left);
+  w.add_wall(right);
+  w.add_wall(top);
+  const double dt = w.stable_time_step(0.2);
+  for (int k = 0; k < steps; ++k) {
+    if (k == 1000) w.bond_all_contacts({50, 50});
+    w.step(dt);
+  }
+  std::vector<unsigned char> bytes;
+  auto put = [&](std::span<const double> s) {
+    const auto* b = reinterpret_cast<const unsigned char*>(s.data());
+    bytes.insert(bytes.end(), b, b + s.size_bytes());
+  };
+  put(w.x());
+  put(w.y());
+  put(w.angle());
+  put(w.vx());
+  put(w.vy());
+  put(w.omega());
+  put(w.fx_contact());
+  put(w.torque_contact());
+  std::vector<double> c;
+  for (const auto& k : w.contacts()) {
+    c.push_back(k.normal_force);
+    c.push_back(k.shear_force);
+    c.push_back(static_cast<double>(k.a) + 1e6 * static_cast<double>(k.b));
+  }
+  for (const auto& e : w.events()) c.push_back(static_cast<double>(e.cycle));
+  c.push_back(static_cast<double>(w.bonds_intact()));
+  put(c);
+  std::cout << "[ measured ] " << w.contacts().size() << " contacts, " << w.bonds_intact() << " bonds intact, "
+            << w.events().size() << " broken at the end\n";
+  EXPECT_GT(w.contacts().size(), 5u);
+  EXPECT_GT(w.bonds_intact(), 5u);
+  EXPECT_GT(w.events().size(), 5u);
+  return bytes;
+}
+
+// A dense specimen: 200 octagons placed and compacted in a ring, bonded with
+// 50 N bonds, then loaded at three times the compaction stress.
+std::vector<unsigned char> run_specimen(int threads) {
+  WorldParams p;
+  p.threads = threads;
+  World w(p);
+  PlacementParams pp;
+  pp.count = 200;
+  pp.seed = 11;
+  add_grains(w, place_in_disc(pp, {0, 0}));
+  RingBoundary boundary({0, 0}, 2.85e-3);
+  CompactionParams c;
+  c.friction = 0.3;
+  c.max_cycles = 8000;
+  (void)compact_ring(w, boundary, c);
+  EXPECT_GT(w.bond_all_contacts({50, 50}), 100u);
+  boundary.apply(w, 3 * c.stress);
+  const double dt = w.stable_time_step(0.2);
+  for (int k = 0; k < 1500; ++k) w.step(dt);
+  std::cout << "[ measured ] specimen: " << w.contacts().size() << " contacts, " << w.bonds_intact()
+            << " bonds intact, " << w.events().size() << " broken\n";
+  EXPECT_GT(w.events().size(), 5u);
+  std::vector<unsigned char> bytes;
+  for (auto s : {w.x(), w.y(), w.angle(), w.vx(), w.vy(), w.omega(), w.fx_contact(), w.torque_contact()}) {
+    const auto* b = reinterpret_cast<const unsigned char*>(s.data());
+    bytes.insert(bytes.end(), b, b + s.size_bytes());
+  }
+  for (const auto& e : w.events()) {
+    const auto* b = reinterpret_cast<const unsigned char*>(&e.point);
+    bytes.insert(bytes.end(), b, b + sizeof e.point);
+  }
+  return bytes;
+}
+
+TEST(World, SameInputsGiveBitIdenticalRuns) {
+  const auto a = run_assembly(1, 2000);
+  const auto b = run_assembly(1, 2000);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size()), 0);
+  const auto c = run_assembly(2, 2000);
+  ASSERT_EQ(a.size(), c.size());
+  EXPECT_EQ(std::memcmp(a.data(), c.data(), a.size()), 0) << "two threads differ from one";
+  const auto d = run_specimen(1), e = run_specimen(1), f = run_specimen(2);
+  ASSERT_EQ(d.size(), e.size());
+  EXPECT_EQ(std::memcmp(d.data(), e.data(), d.size()), 0);
+  ASSERT_EQ(d.size(), f.size());
+  EXPECT_EQ(std::memcmp(d.data(), f.data(), d.size()), 0) << "two threads differ from one";
+}
+
+TEST(World, FreeFallFollowsCentralDifference) {
+  WorldParams p;
+  p.gravity = {0, -9.81};
+  p.material.local_damping = 0;
+  World w(p);
+  w.add_grain(Shape::regular_polygon(6, 2e-3), {0, 1, 0});
+  const double dt = 1e-4;
+  const int n = 1000;
+  for (int k = 0; k < n; ++k) w.step(dt);
+  // v_n = n g dt, y_n = y_0 + g dt^2 n (n + 1) / 2.
+  EXPECT_NEAR(w.vy()[0], -9.81 * n * dt, 1e-12);
+  EXPECT_NEAR(w.y()[0], 1 - 9.81 * dt * dt * n * (n + 1) / 2, 1e-12);
+  EXPECT_NEAR(w.time(), n * dt, 1e-12);
+  EXPECT_EQ(w.cycle(), static_cast<std::uint64_t>(n));
+}
+
+TEST(World, LocalDampingReducesTheDrivingForce) {
+  WorldParams p;
+  p.material.local_damping = 0.3;
+  World w(p);
+  w.add_grain(Shape::disc(2e-3), {0, 0, 0});
+  w.fx_ext()[0] = 1e-3;  // held from step to step
+  w.torque_ext()[0] = 1e-9;
+  const double m = w.mass()[0], inertia = w.inertia()[0], dt = 1e-5;
+  const int n = 100;
+  for (int k = 0; k < n; ++k) w.step(dt);
+  // First step from rest: no damping; then (1 - alpha) F / m per step.
+  EXPECT_NEAR(w.vx()[0], 1e-3 / m * dt * (1 + (n - 1) * 0.7), 1e-12);
+  EXPECT_NEAR(w.omega()[0], 1e-9 / inertia * dt * (1 + (n - 1) * 0.7), 1e-9);
+  EXPECT_EQ(w.vy()[0], 0);
+}
+
+TEST(World, StableTimeStep) {
+  World w(WorldParams{});
+  EXPECT_EQ(w.stable_time_step(0.2), 0);
+  w.add_grain(Shape::regular_polygon(8, 3.56e-3), {0, 0, 0});
+  w.add_grain(Shape::regular_polygon(8, 2.14e-3), {1, 0, 0});
+  const double m_min = w.mass()[1];
+  EXPECT_DOUBLE_EQ(w.stable_time_step(0.2), 0.2 * std::sqrt(m_min / 2e8));
+}
+
+TEST(World, WallMovesAtItsVelocity) {
+  World w(WorldParams{});
+  Wall wall;
+  wall.point = {0, 0};
+  wall.normal = {0, 2};  // normalised on add
+  wall.mode = WallMode::velocity;
+  wall.velocity = {0.1, 0.2};
+  const std::size_t i = w.add_wall(wall);
+  EXPECT_DOUBLE_EQ(w.wall(i).normal.y, 1);
+  for (int k = 0; k < 100; ++k) w.step(1e-4);
+  EXPECT_NEAR(w.wall(i).point.x, 0.1 * 1e-2, 1e-15);
+  EXPECT_NEAR(w.wall(i).point.y, 0.2 * 1e-2, 1e-15);
+}
+
+TEST(World, ServoWallHoldsItsStress) {
+  WorldParams p;
+  p.material.local_damping = 0.7;
+  World w(p);
+  const double side = 4e-3;
+  w.add_grain(Shape::regular_polygon(4, side * std::sqrt(2.0), kPi / 4), {0, 0.5 * side, 0});
+  Wall floor = make_wall({0, 0}, {0, 1}, side);
+  Wall top = make_wall({0, side + 0.2e-3}, {0, -1}, side);
+  top.mode = WallMode::servo;
+  top.target_stress = 1e5;  // 400 N over 4 mm x 1 m
+  top.max_speed = 0.5;
+  w.add_wall(floor);
+  const std::size_t t = w.add_wall(top);
+  const double dt = w.stable_time_step(0.2);
+  for (int k = 0; k < 20000; ++k) w.step(dt);
+  EXPECT_NEAR(w.wall_stress(t), 1e5, 1e2);
+  EXPECT_NEAR(w.wall_stress(0), 1e5, 1e2);
+  EXPECT_NEAR(w.wall_force(t).y, 400, 0.4);
+  // Both walls squeeze the square by 400 N / k_n each.
+  ASSERT_EQ(w.wall_contacts().size(), 2u);
+  EXPECT_NEAR(w.wall_contacts()[0].overlap, 400 / 2e8, 1e-9);
+}
+
+TEST(World, LoveWeberStressOfAPressedPair) {
+  WorldParams p;
+  p.depth = 0.1;
+  World w(p);
+  const double d = 3e-3, h = 0.5 * d * std::cos(kPi / 8);
+  w.add_grain(Shape::regular_polygon(8, d), {0, 0, kPi / 8});
+  w.add_grain(Shape::regular_polygon(8, d), {2 * h - 2e-7, 0, kPi / 8});
+  w.set_driven(0, true);
+  w.set_driven(1, true);
+  w.step(1e-7);
+  ASSERT_EQ(w.contacts().size(), 1u);
+  const Contact& c = w.contacts()[0];
+  const double area = 1e-5;
+  const Stress s = w.stress(area);
+  EXPECT_GT(c.normal_force, 0);
+  EXPECT_NEAR(s.xx, c.normal_force * c.branch.x / (area * 0.1), 1e-9 * s.xx);
+  EXPECT_NEAR(s.yy, 0, 1e-9 * s.xx);
+  EXPECT_NEAR(s.mean(), 0.5 * s.xx, 1e-9 * s.xx);
+  EXPECT_DOUBLE_EQ(w.coordination_number(), 1.0);
+  EXPECT_THROW((void)w.stress(0), std::invalid_argument);
+}
+
+TEST(World, KineticEnergyCountsRotation) {
+  World w(WorldParams{});
+  w.add_grain(Shape::disc(2e-3), {0, 0, 0}, {0.3, -0.4}, 5);
+  EXPECT_NEAR(w.kinetic_energy(), 0.5 * w.mass()[0] * 0.25 + 0.5 * w.inertia()[0] * 25, 1e-18);
+}
+
+TEST(World, RemoveKeepsTheOthers) {
+  WorldParams p;
+  World w(p);
+  const double d = 3e-3, h = 0.5 * d * std::cos(kPi / 8);
+  for (int i = 0; i < 4; ++i) w.add_grain(Shape::regular_polygon(8, d), {i * (2 * h - 1e-7), 0, kPi / 8});
+  w.step(1e-7);
+  ASSERT_EQ(w.contacts().size(), 3u);
+  w.remove(1);
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_EQ(w.ids()[1], 2u);
+  ASSERT_EQ(w.contacts().size(), 1u);  // only 2-3 is left
+  EXPECT_EQ(w.contacts()[0].a, 2u);
+  EXPECT_EQ(w.contacts()[0].b, 3u);
+  w.step(1e-7);
+  ASSERT_EQ(w.contacts().size(), 1u);
+  EXPECT_EQ(w.contacts()[0].a, 2u);
+  EXPECT_THROW(w.remove(1), std::out_of_range);
+  EXPECT_EQ(w.add_grain(Shape::disc(1e-3), {1, 1, 0}), 4u);  // ids are not reused
+}
+
+TEST(World, NeighbourListRebuildsAfterHalfTheSkin) {
+  WorldParams p;
+  p.verlet_skin = 1e-4;
+  World w(p);
+  w.add_grain(Shape::disc(1e-3), {0, 0, 0}, {1.0, 0});
+  w.add_grain(Shape::disc(1e-3), {0, 0.5, 0});
+  const double dt = 1e-6;  // 1 um per step: 50 steps per half skin
+  for (int k = 0; k < 1000; ++k) w.step(dt);
+  EXPECT_DOUBLE_EQ(w.verlet_skin(), 1e-4);
+  // 1 mm travelled: one build at the start and one per 50 um (+-1).
+  EXPECT_GE(w.neighbour_list_builds(), 20u);
+  EXPECT_LE(w.neighbour_list_builds(), 22u);
+}
+
+TEST(World, RejectsBadParameters) {
+  WorldParams p;
+  p.depth = 0;
+  EXPECT_THROW(World{p}, std::invalid_argument);
+  p = WorldParams{};
+  p.material.local_damping = 1.5;
+  EXPECT_THROW(World{p}, std::invalid_argument);
+  p = WorldParams{};
+  p.material.friction = -0.1;
+  EXPECT_THROW(World{p}, std::invalid_argument);
+  World w(WorldParams{});
+  EXPECT_THROW(w.step(0), std::invalid_argument);
+  Wall bad;
+  bad.normal = {0, 0};
+  EXPECT_THROW(w.add_wall(bad), std::invalid_argument);
+  EXPECT_THROW((void)w.index_of(3), std::out_of_range);
+}
+
+}  // namespace
+}  // namespace bdl::dem
