@@ -246,7 +246,7 @@ void Solver::Impl::map_particles(const ParticleView& pv) {
     }
     double xc = (pv.x[k] - x0) / h;
     if (p.periodic_x) xc -= nx * std::floor(xc / nx);
-    const int sidx = std::clamp(static_cast<int>(xc / strip_width), 0, n_strips - 1);
+    const int sidx = static_cast<int>(std::clamp(xc / strip_width, 0.0, n_strips - 1.0));
     strips[static_cast<std::size_t>(sidx)].particles.push_back(static_cast<std::uint32_t>(k));
   }
 
@@ -288,7 +288,13 @@ void Solver::Impl::map_strip(const ParticleView& pv, Strip& st, Scratch& sc) {
   const double inv_c = 1.0 / units.c();
   for (const std::uint32_t k : st.particles) {
     const HydraulicShape& s = shapes.find(pv.shape[k])->second;
-    const double xc = (pv.x[k] - x0) / h, yc = (pv.y[k] - y0) / h;
+    double xc = (pv.x[k] - x0) / h, yc = (pv.y[k] - y0) / h;
+    // Periodic images fold into the lattice; a shape wholly outside a
+    // bounded axis touches nothing (and never reaches the integer casts).
+    if (p.periodic_x) xc -= nx * std::floor(xc / nx);
+    if (p.periodic_y) yc -= ny * std::floor(yc / ny);
+    const double reach = max_radius_cells + 1.0;
+    if (xc < -reach || yc < -reach || xc > nx + reach || yc > ny + reach) continue;
     sc.coverage.clear();
     if (s.vertices.empty()) {
       sc.rasteriser.disc(xc, yc, s.radius, sc.coverage);
@@ -572,6 +578,12 @@ void Solver::step(const ParticleView& particles, const ForceView& out) {
           "lbm: particle arrays differ in length");
   require(out.fx.size() == n && out.fy.size() == n && out.torque.size() == n,
           "lbm: force arrays differ in length from the particle arrays");
+  for (std::size_t k = 0; k < n; ++k) {
+    const bool finite = std::isfinite(particles.x[k]) && std::isfinite(particles.y[k]) &&
+                        std::isfinite(particles.angle[k]) && std::isfinite(particles.vx[k]) &&
+                        std::isfinite(particles.vy[k]) && std::isfinite(particles.omega[k]);
+    require(finite, "lbm: particle " + std::to_string(particles.id[k]) + " has a non-finite pose or velocity");
+  }
   impl_->map_particles(particles);
   impl_->mapped = impl_->touched_count > 0;
   impl_->sweep(impl_->mapped);

@@ -232,3 +232,44 @@ TEST(Solver, ForcesAreBitIdenticalForOneAndTwoThreads) {
 
 }  // namespace
 }  // namespace bdl::lbm
+
+namespace bdl::lbm {
+namespace {
+
+TEST(Solver, RejectsNonFiniteParticlesAndIgnoresFarAwayOnes) {
+  auto p = box(30, 30);
+  p.walls = {true, true, true, true};
+  Solver s(p);
+  s.register_shape(0, octagon(3e-3));
+  One o;
+  o.x = std::nan("");
+  EXPECT_THROW(s.step(o.view(), o.forces()), std::invalid_argument);
+  o.x = 1e30;  // far outside a walled lattice: no cell, no force
+  o.y = 15e-3;
+  s.step(o.view(), o.forces());
+  EXPECT_EQ(s.psm_cell_count(), 0u);
+  EXPECT_EQ(o.fx, 0.0);
+}
+
+TEST(Solver, PeriodicImagesMapLikeTheOriginal) {
+  auto p = box(40, 40);
+  p.periodic_x = p.periodic_y = true;
+  double f[2][3];
+  for (int image = 0; image < 2; ++image) {
+    Solver s(p);
+    s.register_shape(0, octagon(4e-3));
+    One o;
+    o.x = 10e-3 + image * 3 * 40e-3;  // three periods away
+    o.y = 20e-3 - image * 40e-3;
+    o.vx = 1e-4;
+    for (int n = 0; n < 20; ++n) s.step(o.view(), o.forces());
+    f[image][0] = o.fx;
+    f[image][1] = o.fy;
+    f[image][2] = o.torque;
+  }
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(f[0][c], f[1][c], 1e-12 * std::abs(f[0][0]));
+  EXPECT_LT(f[0][0], 0.0);  // moving +x through still fluid: dragged back
+}
+
+}  // namespace
+}  // namespace bdl::lbm
