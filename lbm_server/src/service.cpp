@@ -120,9 +120,14 @@ bool Service::handle(const v1::Request& request, v1::Reply& reply) {
       reply.mutable_ack();
       spdlog::info("shutdown requested");
       return false;
-    case R::BODY_NOT_SET: break;
+    case R::BODY_NOT_SET:
+      throw RequestError(Error::CODE_MALFORMED, "lbm_server: empty request");
+    default:
+      break;  // requests for other roles (the DEM side)
   }
-  throw RequestError(Error::CODE_MALFORMED, "lbm_server: empty request");
+  throw RequestError(Error::CODE_INVALID_ARGUMENT,
+                     "lbm_server does not serve request field " + std::to_string(request.body_case()) +
+                         " (is this the DEM endpoint?)");
 }
 
 void Service::configure(const v1::LbmConfig& config, v1::Reply& reply) {
