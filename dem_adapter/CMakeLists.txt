@@ -1,4 +1,6 @@
 # dem_adapter: the DEM process (native polygon DEM, LIGGGHTS backend).
-# Built so far: the native DEM library (native/, target bdl::dem_native). The
-# backend interface and the adapter executable come with their own capability.
+# native/: the native DEM library (bdl::dem_native). adapter/: the backend
+# interface, the native backend, the request handler (bdl::dem_adapter) and
+# the dem_adapter executable. The LIGGGHTS backend is not built yet.
 add_subdirectory(native)
+add_subdirectory(adapter)

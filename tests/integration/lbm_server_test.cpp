@@ -1,11 +1,9 @@
-// lbm_server as a real process: handshake, configuration checks, a
-// 2000-particle exchange, malformed frames and a dead server.
+// lbm_server as a real process: configuration checks and a 2000-particle
+// exchange. The contract all servers keep (handshake, malformed frames, a
+// dead server, SIGTERM) is in server_contract_test.cpp.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,8 +13,7 @@
 #include <thread>
 
 #include "bdl/protocol/transport.hpp"
-
-extern char** environ;
+#include "bdl/test/server_process.hpp"
 
 namespace bdl {
 namespace {
@@ -25,74 +22,16 @@ using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
 // lbm_server on an ipc:// socket in a fresh folder; killed on destruction.
-class ServerProcess {
+class ServerProcess : public test::ServerProcess {
  public:
-  ServerProcess() {
-    dir_ = fs::temp_directory_path() / ("bdl-it-" + std::to_string(::getpid()) + "-" + std::to_string(count_++));
-    fs::create_directories(dir_);
-    endpoint_ = "ipc://" + (dir_ / "lbm.sock").string();
-    const std::string log = (dir_ / "lbm_server.log").string();
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    std::string exe = BDL_LBM_SERVER_EXE, flag = "--bind";
-    char* argv[] = {exe.data(), flag.data(), endpoint_.data(), nullptr};
-    if (posix_spawn(&pid_, exe.c_str(), &fa, nullptr, argv, environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~ServerProcess() {
-    if (pid_ > 0 && !reaped_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  const std::string& endpoint() const { return endpoint_; }
-  pid_t pid() const { return pid_; }
-  void kill_hard() {
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    reaped_ = true;
-  }
-  // Waits for a clean exit; returns the exit status or -1.
-  int wait_exit(std::chrono::milliseconds limit) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < end) {
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        reaped_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return -1;
-  }
-
- private:
-  static inline int count_ = 0;
-  fs::path dir_;
-  std::string endpoint_;
-  pid_t pid_ = -1;
-  bool reaped_ = false;
+  ServerProcess() : test::ServerProcess(BDL_LBM_SERVER_EXE, "lbm_server") {}
 };
 
 protocol::ClientOptions options(std::chrono::milliseconds timeout = 10s) {
   return {.peer_name = "lbm_server", .timeout = timeout};
 }
 
-// The server binds shortly after start: retry Hello until it answers.
-void connect(protocol::Client& c) {
-  for (int k = 0;; ++k) {
-    try {
-      c.handshake(v1::ROLE_ORCHESTRATOR, v1::ROLE_LBM_SERVER);
-      return;
-    } catch (const protocol::TimeoutError&) {
-      if (k > 20) throw;
-    }
-  }
-}
+void connect(protocol::Client& c) { test::connect(c, v1::ROLE_LBM_SERVER); }
 
 // The study's TWHC lattice: h = 0.2 mm, 650 x 650 cells, Table 4 fluid.
 v1::LbmConfig twhc_config() {
@@ -113,23 +52,6 @@ v1::LbmConfig twhc_config() {
   c.set_expected_velocity_m_s(0.05);
   c.set_characteristic_length_m(2.85e-3);
   return c;
-}
-
-TEST(LbmServer, WrongProtocolVersionGetsAnError) {
-  ServerProcess server;
-  protocol::Context ctx;
-  protocol::Client client(ctx, server.endpoint(), options());
-  connect(client);  // a correct Hello first, to know it is up
-  v1::Request req;
-  req.mutable_hello()->set_protocol_version(protocol::kProtocolVersion + 1);
-  v1::Reply rep;
-  try {
-    client.call(req, rep);
-    FAIL() << "expected an error reply";
-  } catch (const protocol::RemoteError& e) {
-    EXPECT_EQ(e.code(), v1::Error::CODE_VERSION_MISMATCH);
-    EXPECT_NE(std::string(e.what()).find("version"), std::string::npos);
-  }
 }
 
 TEST(LbmServer, RefusesMachAboveOneTenthAndRequestsBeforeConfigure) {
@@ -224,52 +146,6 @@ TEST(LbmServer, ExchangeOf2000OctagonsReturns2000Forces) {
 
   req.mutable_shutdown();
   client.call(req, rep);
-  EXPECT_EQ(server.wait_exit(5s), 0);
-}
-
-TEST(LbmServer, MalformedFrameGetsAnErrorAndTheServerKeepsServing) {
-  ServerProcess server;
-  protocol::Context ctx;
-  protocol::Client client(ctx, server.endpoint(), options());
-  connect(client);
-  v1::Reply rep;
-  try {
-    client.call_raw(std::string("\x0a\xff\xff\xff\xff\x0f not protobuf", 19), rep);
-    FAIL() << "expected an error reply";
-  } catch (const protocol::RemoteError& e) {
-    EXPECT_EQ(e.code(), v1::Error::CODE_MALFORMED);
-  }
-  v1::Request req;
-  *req.mutable_configure_lbm() = twhc_config();
-  client.call(req, rep);
-  EXPECT_TRUE(rep.has_configured());
-}
-
-TEST(LbmServer, RequestToADeadServerTimesOutNamingIt) {
-  ServerProcess server;
-  protocol::Context ctx;
-  protocol::Client client(ctx, server.endpoint(), options(1500ms));
-  connect(client);
-  server.kill_hard();
-  v1::Request req;
-  req.mutable_advance()->set_steps(1);
-  v1::Reply rep;
-  const auto t0 = std::chrono::steady_clock::now();
-  try {
-    client.call(req, rep);
-    FAIL() << "expected a timeout";
-  } catch (const protocol::TimeoutError& e) {
-    EXPECT_NE(std::string(e.what()).find("lbm_server"), std::string::npos) << e.what();
-  }
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
-}
-
-TEST(LbmServer, SigtermStopsItCleanly) {
-  ServerProcess server;
-  protocol::Context ctx;
-  protocol::Client client(ctx, server.endpoint(), options());
-  connect(client);
-  ::kill(server.pid(), SIGTERM);
   EXPECT_EQ(server.wait_exit(5s), 0);
 }
 

@@ -1,0 +1,163 @@
+// bdl::dem_adapter::Backend — the seam between the dem_adapter process and a
+// DEM engine (the native polygon DEM now, LIGGGHTS later).
+//
+// Plain structs, SI throughout (m, s, kg, N, Pa, rad); no protocol types: the
+// Service converts the wire messages to and from these. Forces and
+// stiffnesses are for the whole out-of-plane depth.
+//
+// The order of calls is configure, prepare, then any number of run / state /
+// remove / status. configure may be called again (it discards the specimen);
+// prepare builds a fresh specimen each time. A call out of order throws
+// BadState; a value the backend refuses throws std::invalid_argument. Both
+// carry a message meant for the user.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace bdl::dem_adapter {
+
+// A call made out of order (e.g. run before prepare).
+class BadState : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Point {
+  double x = 0, y = 0;  // m
+};
+
+enum class ShapeKind { polygon, vertices, circle };
+
+struct ParticleSpec {
+  ShapeKind kind = ShapeKind::polygon;
+  int sides = 8;                 // polygon: regular n-gon
+  std::vector<Point> vertices;   // vertices: body frame, counter-clockwise, convex
+  double diameter_min = 2.14e-3; // m, circumscribed-circle diameter, uniform by number
+  double diameter_max = 3.56e-3; // m
+  std::size_t count = 2000;
+};
+
+struct BondSpec {
+  double tensile_strength = 50;  // N
+  double shear_strength = 50;    // N
+};
+
+struct Config {
+  double depth = 1.0;               // m
+  double density = 3000;            // kg/m^3
+  double normal_stiffness = 2.0e8;  // N/m
+  double shear_stiffness = 2.0e8;   // N/m
+  double friction = 0.6;
+  double local_damping = 0.1;
+  double time_step_safety = 0.2;    // dt_dem0 = safety * sqrt(m_min / max(k_n, k_s))
+  std::optional<BondSpec> bond;     // none: prepare cannot bond
+  ParticleSpec particles;
+  std::uint64_t seed = 42;
+  int threads = 1;
+};
+
+struct Configured {
+  std::size_t grains = 0;
+  double dt_dem0 = 0;     // s
+  double mass_min = 0;    // kg
+  double solid_area = 0;  // m^2
+};
+
+enum class SpecimenKind { ring, rectangle };
+
+struct PrepareSpec {
+  SpecimenKind kind = SpecimenKind::ring;
+  double outer_radius = 0.060;     // m, ring (the reached radius is reported)
+  double cavity_diameter = 0.020;  // m, ring
+  double width = 0.05, height = 0.1;  // m, rectangle: the aspect of the placement region
+  double compaction_stress = 12.5e3;  // Pa
+  double compaction_friction = 0.0;
+  double target_void_ratio = 0.20;
+  std::uint64_t max_cycles = 2000000;
+  bool bond = false;   // bond every contact after compaction
+  bool drill = false;  // ring: remove the grains centred inside the cavity
+};
+
+struct Prepared {
+  std::size_t grains = 0;  // after drilling
+  double void_ratio = 0;
+  double radius = 0;              // m, ring: radius of the disc of the reached area
+  double width = 0, height = 0;   // m, rectangle
+  std::uint64_t cycles = 0;
+  double wall_time = 0;           // s
+  bool settled = false;
+  bool within_tolerance = false;
+  std::size_t bonds = 0;         // created
+  std::size_t bonds_intact = 0;  // after drilling
+  std::size_t drilled = 0;
+  double dt_dem0 = 0;             // s
+};
+
+enum class WallMode { fixed, velocity, servo };
+
+struct WallLoad {
+  WallMode mode = WallMode::fixed;
+  double velocity = 0;       // m/s along the wall normal, towards the grains
+  double target_stress = 0;  // Pa, servo
+};
+
+enum class LoadKind { none, ring_stress, walls };
+
+struct Load {
+  LoadKind kind = LoadKind::none;
+  double stress = 0;            // Pa, ring_stress
+  std::vector<WallLoad> walls;  // walls: left, right, bottom, top
+};
+
+enum class BreakType { tensile, shear };
+
+struct BondBreakEvent {
+  std::uint64_t cycle = 0;
+  std::uint32_t grain = 0;  // the lower id of the pair
+  double x = 0, y = 0;      // m
+  BreakType type = BreakType::tensile;
+};
+
+struct Status {
+  std::uint64_t cycle = 0;
+  double time = 0;            // s
+  double kinetic_energy = 0;  // J
+  double sxx = 0, syy = 0, sxy = 0, mean_stress = 0;  // Pa, compression positive
+  std::size_t bonds_intact = 0, bonds_broken_tensile = 0, bonds_broken_shear = 0;
+  double r_tensile = 0, r_shear = 0;  // m, 0 while none broke
+  std::size_t grains = 0;
+  std::vector<BondBreakEvent> events;  // since the previous status()
+  double area = 0;       // m^2, the stress's area
+  double time_step = 0;  // s, of the last run
+};
+
+struct State {
+  std::uint64_t cycle = 0;
+  double time = 0;
+  std::vector<std::uint32_t> id;
+  std::vector<double> x, y, angle, vx, vy, omega, broken_bond_fraction;
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual const char* name() const = 0;
+
+  virtual Configured configure(const Config& config) = 0;
+  virtual Prepared prepare(const PrepareSpec& spec) = 0;
+  // Advances `cycles` DEM steps of `time_step` (0: dt_dem0) under `load`;
+  // cycles = 0 changes nothing (the load is not applied).
+  virtual void run(std::uint64_t cycles, const Load& load, double time_step) = 0;
+  // Fills `out` (reused, so that steady queries do not reallocate).
+  virtual void state(State& out) const = 0;
+  // Throws std::invalid_argument, removing nothing, if an id is unknown.
+  virtual void remove(const std::vector<std::uint32_t>& ids) = 0;
+  // The diagnostics now; hands over the bond-break events since the last call.
+  virtual Status status() = 0;
+};
+
+}  // namespace bdl::dem_adapter

@@ -1,0 +1,29 @@
+// The native backend: bdl::dem::World and the specimen preparation of
+// specimen.hpp behind the Backend interface.
+#pragma once
+
+#include <memory>
+
+#include "bdl/dem_adapter/backend.hpp"
+
+namespace bdl::dem_adapter {
+
+class NativeBackend final : public Backend {
+ public:
+  NativeBackend();
+  ~NativeBackend() override;
+  const char* name() const override { return "native"; }
+
+  Configured configure(const Config& config) override;
+  Prepared prepare(const PrepareSpec& spec) override;
+  void run(std::uint64_t cycles, const Load& load, double time_step) override;
+  void state(State& out) const override;
+  void remove(const std::vector<std::uint32_t>& ids) override;
+  Status status() override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bdl::dem_adapter

@@ -1,0 +1,47 @@
+// The dem_adapter's request handler: bdl.v1 DEM requests in, a Backend behind
+// them. Kept apart from main() so tests can drive it in-process. The wire
+// messages are converted to the Backend's plain SI structs here and nowhere
+// else.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "bdl/dem_adapter/backend.hpp"
+#include "bdl/v1/bdl.pb.h"
+
+namespace bdl::dem_adapter {
+
+// The backend named on the command line: "native"; "liggghts" is not built
+// in this version. Throws std::invalid_argument with a one-line reason.
+std::unique_ptr<Backend> make_backend(const std::string& name);
+
+// Wire to backend conversions (SI both sides). Throw protocol::RequestError
+// (CODE_INVALID_ARGUMENT) for what cannot be converted.
+Config config_from_wire(const v1::DemConfig& config);
+PrepareSpec prepare_from_wire(const v1::DemPrepare& prepare);
+Load load_from_wire(const v1::DemLoad& load);
+
+class Service {
+ public:
+  explicit Service(std::unique_ptr<Backend> backend);
+  ~Service();
+  // Fills `reply` (exactly one body). Returns false after a Shutdown.
+  // Throws protocol::RequestError for requests it refuses.
+  bool handle(const v1::Request& request, v1::Reply& reply);
+
+  Backend& backend() { return *backend_; }
+
+ private:
+  void configure(const v1::DemConfig& config, v1::Reply& reply);
+  void prepare(const v1::DemPrepare& prepare, v1::Reply& reply);
+  void run(const v1::DemRun& run, v1::Reply& reply);
+  void state(v1::Reply& reply);
+  void remove(const v1::RemoveGrains& remove, v1::Reply& reply);
+
+  bool hello_ = false;
+  std::unique_ptr<Backend> backend_;
+  State state_;  // reused between state requests
+};
+
+}  // namespace bdl::dem_adapter

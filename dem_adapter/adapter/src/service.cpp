@@ -1,0 +1,315 @@
+#include "bdl/dem_adapter/service.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "bdl/dem_adapter/native_backend.hpp"
+#include "bdl/protocol/transport.hpp"
+
+namespace bdl::dem_adapter {
+
+using protocol::RequestError;
+using v1::Error;
+
+namespace {
+
+[[noreturn]] void invalid(const std::string& what) { throw RequestError(Error::CODE_INVALID_ARGUMENT, what); }
+
+// Runs a backend call, mapping its exceptions to protocol errors.
+template <class F>
+auto guarded(F&& f) {
+  try {
+    return f();
+  } catch (const RequestError&) {
+    throw;
+  } catch (const BadState& e) {
+    throw RequestError(Error::CODE_BAD_STATE, e.what());
+  } catch (const std::invalid_argument& e) {
+    throw RequestError(Error::CODE_INVALID_ARGUMENT, e.what());
+  } catch (const std::out_of_range& e) {
+    throw RequestError(Error::CODE_INVALID_ARGUMENT, e.what());
+  }
+}
+
+const char* shape_name(const ParticleSpec& p) {
+  switch (p.kind) {
+    case ShapeKind::polygon: return "regular polygon";
+    case ShapeKind::vertices: return "vertex list";
+    case ShapeKind::circle: return "circle";
+  }
+  return "?";
+}
+
+}  // namespace
+
+std::unique_ptr<Backend> make_backend(const std::string& name) {
+  if (name == "native") return std::make_unique<NativeBackend>();
+  if (name == "liggghts") throw std::invalid_argument("the liggghts backend is not built in this version");
+  throw std::invalid_argument("unknown backend '" + name + "' (native | liggghts)");
+}
+
+Config config_from_wire(const v1::DemConfig& c) {
+  Config out;
+  if (!c.has_material()) invalid("dem_adapter: DemConfig.material is missing");
+  if (!c.has_particles()) invalid("dem_adapter: DemConfig.particles is missing");
+  out.depth = c.depth_m();
+  const auto& m = c.material();
+  out.density = m.density_kg_m3();
+  out.normal_stiffness = m.normal_stiffness_n_m();
+  out.shear_stiffness = m.shear_stiffness_n_m();
+  out.friction = m.friction();
+  out.local_damping = m.local_damping();
+  out.time_step_safety = c.time_step_safety() > 0 ? c.time_step_safety() : 0.2;
+  if (c.has_bond()) out.bond = BondSpec{c.bond().tensile_strength_n(), c.bond().shear_strength_n()};
+  const auto& p = c.particles();
+  switch (p.shape_case()) {
+    case v1::DemParticles::kPolygonSides:
+      out.particles.kind = ShapeKind::polygon;
+      out.particles.sides = static_cast<int>(p.polygon_sides());
+      break;
+    case v1::DemParticles::kVertices: {
+      out.particles.kind = ShapeKind::vertices;
+      const auto& v = p.vertices();
+      if (v.x_size() != v.y_size()) invalid("dem_adapter: particle vertices have x and y arrays of different length");
+      for (int k = 0; k < v.x_size(); ++k) out.particles.vertices.push_back({v.x(k), v.y(k)});
+      break;
+    }
+    case v1::DemParticles::kCircle: out.particles.kind = ShapeKind::circle; break;
+    case v1::DemParticles::SHAPE_NOT_SET: invalid("dem_adapter: DemParticles has no shape");
+  }
+  out.particles.diameter_min = p.diameter_min_m();
+  out.particles.diameter_max = p.diameter_max_m();
+  out.particles.count = p.count();
+  out.seed = c.seed();
+  out.threads = c.threads() > 0 ? static_cast<int>(c.threads()) : 1;
+  return out;
+}
+
+PrepareSpec prepare_from_wire(const v1::DemPrepare& q) {
+  PrepareSpec s;
+  switch (q.specimen_case()) {
+    case v1::DemPrepare::kRing:
+      s.kind = SpecimenKind::ring;
+      s.outer_radius = q.ring().outer_radius_m();
+      s.cavity_diameter = q.ring().cavity_diameter_m();
+      break;
+    case v1::DemPrepare::kRectangle:
+      s.kind = SpecimenKind::rectangle;
+      s.width = q.rectangle().width_m();
+      s.height = q.rectangle().height_m();
+      break;
+    case v1::DemPrepare::SPECIMEN_NOT_SET: invalid("dem_adapter: DemPrepare has no specimen (ring or rectangle)");
+  }
+  if (!q.has_compaction()) invalid("dem_adapter: DemPrepare.compaction is missing");
+  s.compaction_stress = q.compaction().stress_pa();
+  s.compaction_friction = q.compaction().friction();
+  s.target_void_ratio = q.compaction().target_void_ratio();
+  s.max_cycles = q.compaction().max_cycles() > 0 ? q.compaction().max_cycles() : 2000000;
+  s.bond = q.bond();
+  s.drill = q.drill();
+  return s;
+}
+
+Load load_from_wire(const v1::DemLoad& l) {
+  Load out;
+  switch (l.kind()) {
+    case v1::DemLoad::KIND_NONE: out.kind = LoadKind::none; break;
+    case v1::DemLoad::KIND_RING_STRESS: out.kind = LoadKind::ring_stress; break;
+    case v1::DemLoad::KIND_WALLS: out.kind = LoadKind::walls; break;
+    default: invalid("dem_adapter: unknown load kind " + std::to_string(l.kind()));
+  }
+  out.stress = l.stress_pa();
+  for (const auto& w : l.walls()) {
+    WallLoad wl;
+    switch (w.mode()) {
+      case v1::DemWall::MODE_FIXED: wl.mode = WallMode::fixed; break;
+      case v1::DemWall::MODE_VELOCITY: wl.mode = WallMode::velocity; break;
+      case v1::DemWall::MODE_SERVO: wl.mode = WallMode::servo; break;
+      default: invalid("dem_adapter: unknown wall mode " + std::to_string(w.mode()));
+    }
+    wl.velocity = w.velocity_m_s();
+    wl.target_stress = w.target_stress_pa();
+    out.walls.push_back(wl);
+  }
+  return out;
+}
+
+Service::Service(std::unique_ptr<Backend> backend) : backend_(std::move(backend)) {
+  if (!backend_) throw std::invalid_argument("dem_adapter: no backend");
+}
+Service::~Service() = default;
+
+bool Service::handle(const v1::Request& request, v1::Reply& reply) {
+  using R = v1::Request;
+  if (request.body_case() != R::kHello && !hello_) {
+    throw RequestError(Error::CODE_BAD_STATE, "dem_adapter: the first request must be Hello");
+  }
+  switch (request.body_case()) {
+    case R::kHello: {
+      const auto& h = request.hello();
+      if (h.protocol_version() != protocol::kProtocolVersion) {
+        throw RequestError(Error::CODE_VERSION_MISMATCH,
+                           "dem_adapter speaks protocol version " + std::to_string(protocol::kProtocolVersion) +
+                               ", the client " + std::to_string(h.protocol_version()));
+      }
+      hello_ = true;
+      auto* out = reply.mutable_hello();
+      out->set_protocol_version(protocol::kProtocolVersion);
+      out->set_role(v1::ROLE_DEM_ADAPTER);
+      out->set_software_version(std::string("bdl dem_adapter (") + backend_->name() + ")");
+      return true;
+    }
+    case R::kConfigureDem: configure(request.configure_dem(), reply); return true;
+    case R::kPrepareDem: prepare(request.prepare_dem(), reply); return true;
+    case R::kRunDem: run(request.run_dem(), reply); return true;
+    case R::kDemState: state(reply); return true;
+    case R::kRemoveGrains: remove(request.remove_grains(), reply); return true;
+    case R::kShutdown:
+      reply.mutable_ack();
+      spdlog::info("shutdown requested");
+      return false;
+    case R::kConfigureLbm:
+    case R::kRegisterShapes:
+    case R::kStep:
+    case R::kAdvance:
+    case R::kSetPressure:
+    case R::kField:
+      throw RequestError(Error::CODE_INVALID_ARGUMENT,
+                         "dem_adapter: this is the DEM process; fluid requests go to the lbm_server");
+    case R::BODY_NOT_SET: break;
+  }
+  throw RequestError(Error::CODE_MALFORMED, "dem_adapter: empty request");
+}
+
+void Service::configure(const v1::DemConfig& wire, v1::Reply& reply) {
+  const Config c = config_from_wire(wire);
+  const Configured r = guarded([&] { return backend_->configure(c); });
+  spdlog::info("configure ({} backend): {} grains, {}{}, diameters {:.4g}-{:.4g} m, depth {:.4g} m, seed {}, {} thread(s)",
+               backend_->name(), r.grains, shape_name(c.particles),
+               c.particles.kind == ShapeKind::polygon ? " of " + std::to_string(c.particles.sides) + " sides" : std::string{},
+               c.particles.diameter_min, c.particles.diameter_max, c.depth, c.seed, c.threads);
+  spdlog::info("configure: density {:.4g} kg/m3, k_n {:.4g} N/m, k_s {:.4g} N/m, friction {:.3g}, local damping {:.3g}, "
+               "bond {}",
+               c.density, c.normal_stiffness, c.shear_stiffness, c.friction, c.local_damping,
+               c.bond ? fmt::format("tensile {:.4g} N, shear {:.4g} N", c.bond->tensile_strength, c.bond->shear_strength)
+                      : std::string("none"));
+  spdlog::info("configure: m_min = {:.4g} kg, dt_dem0 = {:.3g} * sqrt(m_min / k) = {:.4g} s, solid area {:.4g} m2",
+               r.mass_min, c.time_step_safety, r.dt_dem0, r.solid_area);
+  auto* out = reply.mutable_dem_configured();
+  out->set_grains(static_cast<std::uint32_t>(r.grains));
+  out->set_dt_dem0_s(r.dt_dem0);
+  out->set_mass_min_kg(r.mass_min);
+  out->set_solid_area_m2(r.solid_area);
+}
+
+void Service::prepare(const v1::DemPrepare& wire, v1::Reply& reply) {
+  const PrepareSpec s = prepare_from_wire(wire);
+  spdlog::info("prepare: {} specimen, compaction at {:.4g} Pa, friction {:.3g}, target void ratio {:.3g}",
+               s.kind == SpecimenKind::ring ? "ring" : "rectangle", s.compaction_stress, s.compaction_friction,
+               s.target_void_ratio);
+  const Prepared r = guarded([&] { return backend_->prepare(s); });
+  if (s.kind == SpecimenKind::ring) {
+    spdlog::info("prepare: void ratio {:.4f} after {} cycles ({}), radius {:.4g} m, {} bonds, {} grains drilled, "
+                 "{} grains left, {:.2f} s",
+                 r.void_ratio, r.cycles, r.settled ? "settled" : "not settled", r.radius, r.bonds, r.drilled, r.grains,
+                 r.wall_time);
+    if (s.outer_radius > 0 && std::abs(r.radius - s.outer_radius) > 0.25 * s.outer_radius)
+      spdlog::warn("prepare: reached radius {:.4g} m is far from the requested outer radius {:.4g} m "
+                   "(the grain count sets the size)",
+                   r.radius, s.outer_radius);
+  } else {
+    spdlog::info("prepare: void ratio {:.4f} after {} cycles ({}), {:.4g} x {:.4g} m, {} bonds, {:.2f} s",
+                 r.void_ratio, r.cycles, r.settled ? "settled" : "not settled", r.width, r.height, r.bonds,
+                 r.wall_time);
+  }
+  if (!r.within_tolerance)
+    spdlog::warn("prepare: void ratio {:.4f} is not within 0.02 of the target {:.4f}", r.void_ratio,
+                 s.target_void_ratio);
+  auto* out = reply.mutable_dem_prepared();
+  out->set_grains(static_cast<std::uint32_t>(r.grains));
+  out->set_void_ratio(r.void_ratio);
+  out->set_radius_m(r.radius);
+  out->set_width_m(r.width);
+  out->set_height_m(r.height);
+  out->set_cycles(r.cycles);
+  out->set_wall_time_s(r.wall_time);
+  out->set_settled(r.settled);
+  out->set_within_tolerance(r.within_tolerance);
+  out->set_bonds(static_cast<std::uint32_t>(r.bonds));
+  out->set_drilled(static_cast<std::uint32_t>(r.drilled));
+  out->set_dt_dem0_s(r.dt_dem0);
+  out->set_bonds_intact(static_cast<std::uint32_t>(r.bonds_intact));
+}
+
+void Service::run(const v1::DemRun& wire, v1::Reply& reply) {
+  const Load load = wire.has_load() ? load_from_wire(wire.load()) : Load{};
+  if (wire.time_step_s() < 0 || !std::isfinite(wire.time_step_s()))
+    invalid("dem_adapter: DemRun.time_step_s must be >= 0 (0 = dt_dem0)");
+  const auto t0 = std::chrono::steady_clock::now();
+  guarded([&] {
+    backend_->run(wire.cycles(), load, wire.time_step_s());
+    return 0;
+  });
+  const Status st = guarded([&] { return backend_->status(); });
+  spdlog::debug("run: {} cycles in {:.3f} s, cycle {}, mean stress {:.4g} Pa, {} bonds broken",
+                wire.cycles(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), st.cycle,
+                st.mean_stress, st.events.size());
+  auto* out = reply.mutable_dem_status();
+  out->Clear();  // the reply is reused: keep the arrays' capacity, drop their contents
+  out->set_cycle(st.cycle);
+  out->set_time_s(st.time);
+  out->set_kinetic_energy_j(st.kinetic_energy);
+  out->set_sxx_pa(st.sxx);
+  out->set_syy_pa(st.syy);
+  out->set_sxy_pa(st.sxy);
+  out->set_mean_stress_pa(st.mean_stress);
+  out->set_bonds_intact(static_cast<std::uint32_t>(st.bonds_intact));
+  out->set_bonds_broken_tensile(static_cast<std::uint32_t>(st.bonds_broken_tensile));
+  out->set_bonds_broken_shear(static_cast<std::uint32_t>(st.bonds_broken_shear));
+  out->set_r_tensile_m(st.r_tensile);
+  out->set_r_shear_m(st.r_shear);
+  out->set_grains(static_cast<std::uint32_t>(st.grains));
+  for (const auto& e : st.events) {
+    out->add_event_cycle(e.cycle);
+    out->add_event_grain(e.grain);
+    out->add_event_x(e.x);
+    out->add_event_y(e.y);
+    out->add_event_type(e.type == BreakType::tensile ? v1::BOND_BREAK_TENSILE : v1::BOND_BREAK_SHEAR);
+  }
+  out->set_area_m2(st.area);
+  out->set_time_step_s(st.time_step);
+}
+
+void Service::state(v1::Reply& reply) {
+  guarded([&] {
+    backend_->state(state_);
+    return 0;
+  });
+  auto* out = reply.mutable_dem_state();
+  out->set_cycle(state_.cycle);
+  out->set_time_s(state_.time);
+  out->mutable_id()->Assign(state_.id.begin(), state_.id.end());
+  out->mutable_x()->Assign(state_.x.begin(), state_.x.end());
+  out->mutable_y()->Assign(state_.y.begin(), state_.y.end());
+  out->mutable_angle()->Assign(state_.angle.begin(), state_.angle.end());
+  out->mutable_vx()->Assign(state_.vx.begin(), state_.vx.end());
+  out->mutable_vy()->Assign(state_.vy.begin(), state_.vy.end());
+  out->mutable_omega()->Assign(state_.omega.begin(), state_.omega.end());
+  out->mutable_broken_bond_fraction()->Assign(state_.broken_bond_fraction.begin(),
+                                              state_.broken_bond_fraction.end());
+}
+
+void Service::remove(const v1::RemoveGrains& wire, v1::Reply& reply) {
+  const std::vector<std::uint32_t> ids(wire.id().begin(), wire.id().end());
+  guarded([&] {
+    backend_->remove(ids);
+    return 0;
+  });
+  spdlog::debug("removed {} grain(s)", ids.size());
+  reply.mutable_ack();
+}
+
+}  // namespace bdl::dem_adapter

@@ -1,0 +1,276 @@
+// bdl::dem_adapter::Service in-process over the native backend: Hello first,
+// the backend names, dt_dem0 of a single disc, a vertex-list rectangle under
+// servo and velocity walls, bond breaks of a drilled ring reported once each
+// with consistent counts, zones and broken-bond fractions, a refused prepare
+// that keeps the previous specimen, and two identical runs giving identical
+// states.
+#include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <set>
+#include <string>
+
+#include "bdl/dem_adapter/native_backend.hpp"
+#include "bdl/dem_adapter/service.hpp"
+#include "bdl/protocol/transport.hpp"
+
+namespace bdl::dem_adapter {
+namespace {
+
+using protocol::RequestError;
+
+v1::DemConfig config(std::uint32_t count, double bond_strength) {
+  v1::DemConfig c;
+  c.set_depth_m(1.0);
+  auto* m = c.mutable_material();
+  m->set_density_kg_m3(3000);
+  m->set_normal_stiffness_n_m(2e8);
+  m->set_shear_stiffness_n_m(2e8);
+  m->set_friction(0.6);
+  m->set_local_damping(0.1);
+  c.set_time_step_safety(0.2);
+  if (bond_strength > 0) {
+    c.mutable_bond()->set_tensile_strength_n(bond_strength);
+    c.mutable_bond()->set_shear_strength_n(bond_strength);
+  }
+  auto* p = c.mutable_particles();
+  p->set_polygon_sides(8);
+  p->set_diameter_min_m(2.14e-3);
+  p->set_diameter_max_m(3.56e-3);
+  p->set_count(count);
+  c.set_seed(7);
+  return c;
+}
+
+v1::DemPrepare ring(bool bond, bool drill) {
+  v1::DemPrepare q;
+  q.mutable_ring()->set_outer_radius_m(0.018);
+  q.mutable_ring()->set_cavity_diameter_m(8e-3);
+  q.mutable_compaction()->set_stress_pa(12.5e3);
+  q.mutable_compaction()->set_friction(0.3);
+  q.mutable_compaction()->set_target_void_ratio(0.2);
+  q.set_bond(bond);
+  q.set_drill(drill);
+  return q;
+}
+
+class Fixture {
+ public:
+  Fixture() : service(make_backend("native")) {
+    spdlog::set_level(spdlog::level::warn);  // the service logs every request at info
+    req.mutable_hello()->set_protocol_version(protocol::kProtocolVersion);
+    service.handle(req, rep);
+  }
+  const v1::Reply& send(const v1::Request& r) {
+    service.handle(r, rep);
+    return rep;
+  }
+  const v1::Reply& configure(const v1::DemConfig& c) {
+    *req.mutable_configure_dem() = c;
+    return send(req);
+  }
+  const v1::Reply& prepare(const v1::DemPrepare& p) {
+    *req.mutable_prepare_dem() = p;
+    return send(req);
+  }
+  const v1::Reply& run(std::uint64_t cycles, const v1::DemLoad& load) {
+    req.mutable_run_dem()->set_cycles(cycles);
+    *req.mutable_run_dem()->mutable_load() = load;
+    return send(req);
+  }
+  const v1::Reply& state() {
+    req.mutable_dem_state();
+    return send(req);
+  }
+  Service service;
+  v1::Request req;
+  v1::Reply rep;
+};
+
+v1::DemLoad ring_stress(double s) {
+  v1::DemLoad l;
+  l.set_kind(v1::DemLoad::KIND_RING_STRESS);
+  l.set_stress_pa(s);
+  return l;
+}
+
+TEST(AdapterService, HelloComesFirstAndBackendsAreNamed) {
+  Service s(make_backend("native"));
+  v1::Request req;
+  v1::Reply rep;
+  *req.mutable_configure_dem() = config(10, 0);
+  try {
+    s.handle(req, rep);
+    FAIL() << "expected a refusal before Hello";
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.code(), v1::Error::CODE_BAD_STATE);
+  }
+  req.mutable_hello()->set_protocol_version(protocol::kProtocolVersion);
+  EXPECT_TRUE(s.handle(req, rep));
+  EXPECT_EQ(rep.hello().role(), v1::ROLE_DEM_ADAPTER);
+  req.mutable_shutdown();
+  EXPECT_FALSE(s.handle(req, rep));
+  EXPECT_TRUE(rep.has_ack());
+  try {
+    (void)make_backend("liggghts");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "the liggghts backend is not built in this version");
+  }
+  EXPECT_THROW((void)make_backend("lammps"), std::invalid_argument);
+}
+
+TEST(AdapterService, TimeStepOfOneDiscIsSafetyTimesSqrtMassOverStiffness) {
+  Fixture f;
+  auto c = config(1, 0);
+  c.mutable_particles()->set_circle(true);
+  c.mutable_particles()->set_diameter_min_m(2e-3);
+  c.mutable_particles()->set_diameter_max_m(2e-3);
+  c.mutable_material()->set_shear_stiffness_n_m(4e8);  // the larger stiffness counts
+  const auto& r = f.configure(c).dem_configured();
+  const double m = std::numbers::pi * 1e-6 * 3000;
+  EXPECT_EQ(r.grains(), 1u);
+  EXPECT_NEAR(r.mass_min_kg(), m, 1e-12 * m);
+  EXPECT_NEAR(r.dt_dem0_s(), 0.2 * std::sqrt(m / 4e8), 1e-18);
+  EXPECT_NEAR(r.solid_area_m2(), std::numbers::pi * 1e-6, 1e-18);
+  // Missing blocks and bad values are refused with a reason.
+  c.clear_material();
+  EXPECT_THROW(f.configure(c), RequestError);
+  c = config(10, 0);
+  c.mutable_material()->set_local_damping(1.5);
+  EXPECT_THROW(f.configure(c), RequestError);
+  c = config(10, 0);
+  c.mutable_particles()->clear_shape();
+  EXPECT_THROW(f.configure(c), RequestError);
+}
+
+TEST(AdapterService, VertexListRectangleRunsUnderServoAndVelocityWalls) {
+  Fixture f;
+  auto c = config(120, 0);
+  auto* v = c.mutable_particles()->mutable_vertices();
+  for (auto [x, y] : {std::pair{0.0, 0.0}, {2.0, 0.0}, {2.5, 1.0}, {1.0, 1.6}, {-0.3, 0.9}}) {
+    v->add_x(x);  // any scale: the drawn diameter sets the size
+    v->add_y(y);
+  }
+  ASSERT_EQ(f.configure(c).dem_configured().grains(), 120u);
+  v1::DemPrepare p;
+  p.mutable_rectangle()->set_width_m(0.02);
+  p.mutable_rectangle()->set_height_m(0.04);
+  p.mutable_compaction()->set_stress_pa(12.5e3);
+  p.mutable_compaction()->set_friction(0.05);
+  p.mutable_compaction()->set_target_void_ratio(0.25);
+  p.mutable_compaction()->set_max_cycles(30000);
+  const auto pr = f.prepare(p).dem_prepared();
+  EXPECT_EQ(pr.grains(), 120u);
+  EXPECT_GT(pr.width_m(), 0.0);
+  EXPECT_GT(pr.height_m(), 1.5 * pr.width_m());  // placed at aspect 2 (compaction does not keep it)
+  EXPECT_TRUE(std::isfinite(pr.void_ratio()));
+
+  v1::DemLoad walls;
+  walls.set_kind(v1::DemLoad::KIND_WALLS);
+  for (int k = 0; k < 4; ++k) {
+    auto* w = walls.add_walls();
+    w->set_mode(v1::DemWall::MODE_SERVO);
+    w->set_target_stress_pa(12.5e3);
+  }
+  const auto s1 = f.run(1000, walls).dem_status();
+  EXPECT_EQ(s1.cycle(), pr.cycles() + 1000);
+  EXPECT_GT(s1.mean_stress_pa(), 0.0);
+  EXPECT_NEAR(s1.area_m2(), pr.width_m() * pr.height_m(), 0.05 * s1.area_m2());
+  // Top wall pushing down at 5 mm/s, the others fixed: the specimen is loaded harder.
+  for (auto& w : *walls.mutable_walls()) w.set_mode(v1::DemWall::MODE_FIXED);
+  walls.mutable_walls(3)->set_mode(v1::DemWall::MODE_VELOCITY);
+  walls.mutable_walls(3)->set_velocity_m_s(5e-3);
+  const double dt = s1.time_step_s();
+  const auto s2 = f.run(4000, walls).dem_status();
+  EXPECT_NEAR(s2.area_m2(), s1.area_m2() - pr.width_m() * 5e-3 * 4000 * dt, 0.02 * s1.area_m2());
+  EXPECT_GT(s2.mean_stress_pa(), s1.mean_stress_pa());
+  walls.mutable_walls()->RemoveLast();
+  EXPECT_THROW(f.run(10, walls), RequestError);
+  EXPECT_THROW(f.run(10, ring_stress(1e3)), RequestError);  // not a ring
+}
+
+TEST(AdapterService, BondBreaksAreReportedOnceWithConsistentCountsAndZones) {
+  Fixture f;
+  f.configure(config(150, 50));
+  const auto pr = f.prepare(ring(true, true)).dem_prepared();
+  ASSERT_GT(pr.bonds_intact(), 100u);
+  // The study's 50 N bonds fail around this small cavity under 12.5 kPa.
+  const auto s = f.run(2000, ring_stress(12.5e3)).dem_status();
+  const std::uint32_t broken = s.bonds_broken_tensile() + s.bonds_broken_shear();
+  ASSERT_GT(broken, 0u);
+  EXPECT_EQ(s.bonds_intact() + broken, pr.bonds_intact());
+  ASSERT_EQ(static_cast<std::uint32_t>(s.event_cycle_size()), broken);
+  std::uint32_t tensile = 0;
+  double r_t = 0;
+  for (int k = 0; k < s.event_cycle_size(); ++k) {
+    EXPECT_GE(s.event_cycle(k), pr.cycles());
+    EXPECT_LT(s.event_cycle(k), s.cycle());
+    if (s.event_type(k) == v1::BOND_BREAK_TENSILE) {
+      ++tensile;
+      r_t += std::hypot(s.event_x(k), s.event_y(k));
+    }
+  }
+  EXPECT_EQ(tensile, s.bonds_broken_tensile());
+  if (tensile > 0) {
+    EXPECT_NEAR(s.r_tensile_m(), r_t / tensile, 1e-12);
+  }
+  EXPECT_GT(s.r_tensile_m() + s.r_shear_m(), 0.0);
+  EXPECT_LT(s.r_tensile_m(), pr.radius_m());
+  EXPECT_LT(s.r_shear_m(), pr.radius_m());
+
+  const auto st = f.state().dem_state();
+  double sum = 0;
+  for (double b : st.broken_bond_fraction()) {
+    EXPECT_GE(b, 0.0);
+    EXPECT_LE(b, 1.0);
+    sum += b;
+  }
+  EXPECT_GT(sum, 0.0);
+
+  const auto again = f.run(0, ring_stress(12.5e3)).dem_status();
+  EXPECT_EQ(again.event_cycle_size(), 0);
+  EXPECT_EQ(again.bonds_broken_tensile(), s.bonds_broken_tensile());
+  EXPECT_DOUBLE_EQ(again.r_tensile_m(), s.r_tensile_m());
+}
+
+TEST(AdapterService, RefusedPrepareKeepsThePreviousSpecimen) {
+  Fixture f;
+  f.configure(config(60, 0));
+  EXPECT_THROW(f.prepare(ring(true, false)), RequestError);  // no bond strengths configured
+  EXPECT_THROW(f.state(), RequestError);                     // nothing prepared yet
+  const auto pr = f.prepare(ring(false, false)).dem_prepared();
+  v1::DemPrepare bad;
+  bad.mutable_rectangle()->set_width_m(0.01);
+  bad.mutable_rectangle()->set_height_m(0.01);
+  *bad.mutable_compaction() = ring(false, false).compaction();
+  bad.set_drill(true);
+  try {
+    f.prepare(bad);
+    FAIL() << "expected a refusal";
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.code(), v1::Error::CODE_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(e.what()).find("ring"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(static_cast<std::uint32_t>(f.state().dem_state().id_size()), pr.grains());
+}
+
+TEST(AdapterService, SameRequestsGiveBitIdenticalStates) {
+  auto run_once = [] {
+    Fixture f;
+    f.configure(config(80, 200));
+    f.prepare(ring(true, true));
+    f.run(500, ring_stress(20e3));
+    return f.state().dem_state();
+  };
+  const auto a = run_once(), b = run_once();
+  ASSERT_EQ(a.id_size(), b.id_size());
+  ASSERT_GT(a.id_size(), 0);
+  EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());
+}
+
+}  // namespace
+}  // namespace bdl::dem_adapter
