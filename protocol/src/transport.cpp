@@ -1,7 +1,11 @@
 #include "bdl/protocol/transport.hpp"
 
 #include <atomic>
+#include <google/protobuf/arena.h>
 #include <zmq.hpp>
+
+#include <algorithm>
+#include <vector>
 
 namespace bdl::protocol {
 
@@ -32,6 +36,9 @@ struct Client::Impl {
     socket = std::make_unique<zmq::socket_t>(context, zmq::socket_type::req);
     socket->set(zmq::sockopt::linger, 0);
     socket->set(zmq::sockopt::maxmsgsize, o.max_message_bytes);
+    // A REQ socket with no live peer (an inproc server that has gone) blocks
+    // in send: bound that wait by the same timeout.
+    socket->set(zmq::sockopt::sndtimeo, static_cast<int>(o.timeout.count()));
     socket->connect(endpoint);
   }
 };
@@ -58,7 +65,11 @@ void Client::call(const v1::Request& request, v1::Reply& reply) {
 void Client::call_raw(const std::string& frame, v1::Reply& reply) {
   auto& s = *impl_->socket;
   try {
-    s.send(zmq::buffer(frame), zmq::send_flags::none);
+    if (!s.send(zmq::buffer(frame), zmq::send_flags::none)) {
+      impl_->open(endpoint_, options_);
+      throw TimeoutError(options_.peer_name + " took no request within " +
+                         std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
+    }
     zmq::pollitem_t item{static_cast<void*>(s), 0, ZMQ_POLLIN, 0};
     zmq::poll(&item, 1, options_.timeout);
     if ((item.revents & ZMQ_POLLIN) == 0) {
@@ -132,7 +143,15 @@ void Server::stop() { impl_->stopping.store(true); }
 
 void Server::serve(const Handler& handler, const std::function<bool()>& should_stop) {
   auto& s = impl_->socket;
-  v1::Request request;
+  // Requests are parsed into an arena whose first block is ours and survives
+  // Reset(): a steady exchange (same batch size) then allocates nothing for
+  // the request, where a heap message would free and reallocate its arrays
+  // at every parse.
+  std::vector<char> block(static_cast<std::size_t>(std::max<std::int64_t>(impl_->options.arena_bytes, 4096)));
+  google::protobuf::ArenaOptions arena_options;
+  arena_options.initial_block = block.data();
+  arena_options.initial_block_size = block.size();
+  google::protobuf::Arena arena(arena_options);
   v1::Reply reply;
   std::string out;
   zmq::message_t in;
@@ -151,6 +170,8 @@ void Server::serve(const Handler& handler, const std::function<bool()>& should_s
       if (!s.recv(in, zmq::recv_flags::none)) break;
     }
     bool keep_going = true;
+    arena.Reset();
+    v1::Request& request = *google::protobuf::Arena::CreateMessage<v1::Request>(&arena);
     if (more_frames) {
       set_error(reply, v1::Error::CODE_MALFORMED, impl_->options.name + ": expected one frame per request");
     } else if (!request.ParseFromArray(in.data(), static_cast<int>(in.size()))) {

@@ -104,6 +104,9 @@ struct ServerOptions {
   std::int64_t max_message_bytes = kDefaultMaxMessageBytes;
   // How often serve() wakes up to check the stop flag.
   std::chrono::milliseconds poll_interval{200};
+  // First block of the arena requests are parsed into (kept between
+  // requests); a 2000-particle batch needs about 120 kB.
+  std::int64_t arena_bytes = 8LL << 20;
 };
 
 // REP side: binds, then serve() answers requests until the handler asks to
