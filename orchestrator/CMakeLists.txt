@@ -1,10 +1,13 @@
 # bdl::orchestrator — case loading and validation, process control, the run
 # of each kind, recording; plus the `orchestrator` executable.
 add_library(bdl_orchestrator
+  src/biaxial.cpp
   src/case_schema.cpp
   src/child_process.cpp
   src/cli.cpp
+  src/dem_link.cpp
   src/lbm_link.cpp
+  src/peer_link.cpp
   src/poiseuille.cpp
   src/progress.cpp
   src/recording.cpp

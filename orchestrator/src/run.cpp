@@ -5,12 +5,15 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "bdl/orchestrator/biaxial.hpp"
 #include "bdl/orchestrator/case.hpp"
 #include "bdl/orchestrator/child_process.hpp"
 #include "bdl/orchestrator/commands.hpp"
+#include "bdl/orchestrator/dem_link.hpp"
 #include "bdl/orchestrator/lbm_link.hpp"
 #include "bdl/orchestrator/poiseuille.hpp"
 #include "bdl/orchestrator/progress.hpp"
@@ -34,11 +37,20 @@ std::string lbm_server_program(const RunOptions& o) {
   return (fs::path(self_executable()).parent_path() / "lbm_server").string();
 }
 
-json versions(const std::string& server_version) {
+std::string dem_adapter_program(const RunOptions& o) {
+  if (!o.dem_adapter_program.empty()) return o.dem_adapter_program;
+  if (const char* env = std::getenv("BDL_DEM_ADAPTER"); env && *env) return env;
+  return (fs::path(self_executable()).parent_path() / "dem_adapter").string();
+}
+
+bool uses_dem_only(Kind k) { return k == Kind::biaxial || k == Kind::ucs; }
+
+json versions(const std::string& server_version, const std::string& dem_version) {
   json v;
   v["bdl"] = version();
   v["protocol"] = protocol::kProtocolVersion;
   if (!server_version.empty()) v["lbm_server"] = server_version;
+  if (!dem_version.empty()) v["dem_adapter"] = dem_version;
   return v;
 }
 
@@ -53,11 +65,18 @@ int run_command(const RunOptions& o) {
   }
   Case c = std::move(*loaded.value);
   if (!o.out_dir.empty()) c.output.dir = o.out_dir;
-  if (c.kind != Kind::poiseuille) {
+  if (c.kind != Kind::poiseuille && !uses_dem_only(c.kind)) {
     return error_line("kind '" + std::string(to_string(c.kind)) + "' is not available in this version");
   }
-  if (!o.dem_endpoint.empty()) {
+  if (uses_dem_only(c.kind) && c.dem.backend != DemBackend::native) {
+    return error_line("dem.backend '" + std::string(to_string(c.dem.backend)) +
+                      "' is not available in this version (dem_adapter serves the native backend only)");
+  }
+  if (c.kind == Kind::poiseuille && !o.dem_endpoint.empty()) {
     spdlog::warn("--dem {} is not used: kind {} has no particles", o.dem_endpoint, to_string(c.kind));
+  }
+  if (uses_dem_only(c.kind) && !o.lbm_endpoint.empty()) {
+    spdlog::warn("--lbm {} is not used: kind {} has no fluid", o.lbm_endpoint, to_string(c.kind));
   }
 
   std::optional<RunFolder> folder;
@@ -81,7 +100,7 @@ int run_command(const RunOptions& o) {
   summary["steps"] = 0;
   summary["wall_time_s"] = nullptr;
 
-  std::string server_version;
+  std::string server_version, dem_version;
   const auto write_summary = [&](const char* status, const std::string& error) {
     summary["status"] = status;
     if (error.empty()) {
@@ -90,7 +109,7 @@ int run_command(const RunOptions& o) {
       summary["error"] = error;
     }
     summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    summary["versions"] = versions(server_version);
+    summary["versions"] = versions(server_version, dem_version);
     folder->write_file("summary.json", summary.dump(2) + "\n");
   };
   const auto write_failed = [&](const std::string& error) {
@@ -102,14 +121,48 @@ int run_command(const RunOptions& o) {
   };
 
   SignalScope signals;
-  try {
+  // Runs one kind's body; every failure leaves a failed summary.json and one
+  // line on stderr. On an exception the link's destructor has already killed
+  // a child server and removed its socket.
+  const auto guarded = [&](const std::function<void()>& body) -> int {
+    try {
+      body();
+      write_summary("ok", "");
+      spdlog::info("done: results in {}", folder->dir());
+      return 0;
+    } catch (const Interrupted& e) {
+      write_failed(e.what());
+      error_line(e.what());
+      return 128 + e.signal();
+    } catch (const std::exception& e) {
+      write_failed(e.what());
+      return error_line(e.what());
+    }
+  };
+  if (uses_dem_only(c.kind)) {
+    return guarded([&] {
+      DemLinkOptions dlo;
+      dlo.endpoint = o.dem_endpoint;
+      dlo.run_dir = folder->dir();
+      dlo.request_timeout = o.request_timeout;
+      dlo.backend = std::string(to_string(c.dem.backend));
+      if (dlo.endpoint.empty()) dlo.adapter_program = dem_adapter_program(o);
+      DemLink dem(dlo);
+      dem_version = dem.peer_hello().software_version();
+      spdlog::info("dem_adapter at {} ({}{})", dem.endpoint(), dem_version,
+                   dem.owns_server() ? ", log in " + dem.log_path() : std::string());
+      BiaxialRunOptions bo;
+      bo.terminal = stderr_is_terminal();
+      run_biaxial(c, dem, *folder, summary, bo);
+      if (auto warning = dem.shutdown()) spdlog::warn("{}", *warning);
+    });
+  }
+  return guarded([&] {
     LbmLinkOptions lo;
     lo.endpoint = o.lbm_endpoint;
     lo.run_dir = folder->dir();
     lo.request_timeout = o.request_timeout;
     if (lo.endpoint.empty()) lo.server_program = lbm_server_program(o);
-    // On any exception below, the link's destructor kills a child server
-    // and removes its socket before the failure is recorded.
     LbmLink lbm(lo);
     server_version = lbm.peer_hello().software_version();
     spdlog::info("lbm_server at {} ({}{})", lbm.endpoint(), server_version,
@@ -118,17 +171,7 @@ int run_command(const RunOptions& o) {
     po.terminal = stderr_is_terminal();
     run_poiseuille(c, lbm, *folder, summary, po);
     if (auto warning = lbm.shutdown()) spdlog::warn("{}", *warning);
-    write_summary("ok", "");
-    spdlog::info("done: results in {}", folder->dir());
-    return 0;
-  } catch (const Interrupted& e) {
-    write_failed(e.what());
-    error_line(e.what());
-    return 128 + e.signal();
-  } catch (const std::exception& e) {
-    write_failed(e.what());
-    return error_line(e.what());
-  }
+  });
 }
 
 int validate_command(const std::vector<std::string>& paths, const std::vector<std::string>& overrides) {

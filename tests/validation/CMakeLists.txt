@@ -13,3 +13,12 @@ target_compile_definitions(poiseuille_validation_tests PRIVATE
 add_dependencies(poiseuille_validation_tests orchestrator lbm_server)
 gtest_discover_tests(poiseuille_validation_tests TEST_PREFIX "validation.poiseuille." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 600)
+
+add_executable(biaxial_validation_tests biaxial_test.cpp)
+target_link_libraries(biaxial_validation_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(biaxial_validation_tests PRIVATE
+  BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(biaxial_validation_tests orchestrator dem_adapter)
+gtest_discover_tests(biaxial_validation_tests TEST_PREFIX "validation.biaxial." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 300)

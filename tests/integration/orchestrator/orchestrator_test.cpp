@@ -175,11 +175,9 @@ TEST(Orchestrator, CommandLineErrors) {
   TempDir tmp;
   EXPECT_EQ(run(tmp.path(), "").status.code, 2);
   EXPECT_EQ(run(tmp.path(), "frobnicate").status.code, 2);
-  const auto k = run(tmp.path(), "run " + ci_case() + " --set kind=biaxial --set biaxial.strain_rate=0.01 --set "
-                                 "biaxial.max_axial_strain=0.1 --set dem.specimen.width=0.1 --set "
-                                 "dem.specimen.height=0.2");
+  const auto k = run(tmp.path(), "run " + ci_case() + " --set kind=sand_production");
   EXPECT_EQ(k.status.code, 1);
-  EXPECT_EQ(k.err, "orchestrator: error: kind 'biaxial' is not available in this version\n");
+  EXPECT_EQ(k.err, "orchestrator: error: kind 'sand_production' is not available in this version\n");
 }
 
 }  // namespace

@@ -2,8 +2,10 @@
 # processes, and `run` against an in-process stand-in for lbm_server.
 include(GoogleTest)
 add_executable(orchestrator_unit_tests
+  biaxial_test.cpp
   case_test.cpp
   child_process_test.cpp
+  dem_link_test.cpp
   poiseuille_test.cpp
   run_test.cpp)
 target_link_libraries(orchestrator_unit_tests PRIVATE bdl::orchestrator bdl::test_support GTest::gtest_main bdl::warnings)

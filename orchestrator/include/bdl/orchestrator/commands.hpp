@@ -20,6 +20,8 @@ struct RunOptions {
   std::string dem_endpoint;            // --dem; empty: start dem_adapter when the kind needs one
   // The lbm_server executable; empty: $BDL_LBM_SERVER, else next to this executable.
   std::string lbm_server_program;
+  // The dem_adapter executable; empty: $BDL_DEM_ADAPTER, else next to this executable.
+  std::string dem_adapter_program;
   std::chrono::milliseconds request_timeout{60000};
 };
 

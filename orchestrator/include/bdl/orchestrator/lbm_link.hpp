@@ -40,6 +40,8 @@ struct LbmLinkOptions {
   std::chrono::milliseconds shutdown_grace{5000};
 };
 
+class PeerLink;
+
 class LbmLink {
  public:
   static constexpr const char* kPeerName = "lbm_server";
@@ -51,10 +53,10 @@ class LbmLink {
   LbmLink(const LbmLink&) = delete;
   LbmLink& operator=(const LbmLink&) = delete;
 
-  const std::string& endpoint() const { return endpoint_; }
-  const bdl::v1::Hello& peer_hello() const { return hello_; }
-  bool owns_server() const { return child_.pid() > 0; }
-  std::string log_path() const { return log_path_; }
+  const std::string& endpoint() const;
+  const bdl::v1::Hello& peer_hello() const;
+  bool owns_server() const;
+  std::string log_path() const;
 
   bdl::v1::ConfigureReply configure(const bdl::v1::LbmConfig& config);
   bdl::v1::FluidStatus advance(std::uint32_t steps);
@@ -69,20 +71,10 @@ class LbmLink {
 
  private:
   void call(const char* what, const bdl::v1::Request& request, bdl::v1::Reply& reply);
-  [[noreturn]] void fail(const char* what, const std::exception& e);
-  std::string child_end_text();
-  void remove_socket();
 
-  LbmLinkOptions options_;
-  std::string endpoint_;
-  std::string socket_path_;  // ipc socket file of our child, removed at the end
-  std::string log_path_;
-  ChildProcess child_;
-  std::unique_ptr<bdl::protocol::Context> context_;
-  std::unique_ptr<bdl::protocol::Client> client_;
-  bdl::v1::Hello hello_;
+  // The child, the connection and the handshake (peer_link.hpp).
+  std::unique_ptr<PeerLink> link_;
   bdl::v1::Reply reply_;
-  bool shut_down_ = false;
 };
 
 // The last non-empty line of a text file (for "see lbm_server.log" messages).

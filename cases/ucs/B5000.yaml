@@ -1,0 +1,30 @@
+# The study's uniaxial compressive strength test of its sand-production
+# models (Table 3: UCS 87.79 kPa with 5000 N bonds): 2000 octagons of
+# 2.14-3.56 mm, Table 2 material, compaction at 12.5 kPa to a planar void
+# ratio of 0.20, bonds, then vertical compression with unloaded sides.
+# The study gives no specimen size, strain rate or final strain: the
+# rectangle has the aspect 2 and the area 2000 grains fill at e = 0.2.
+name: ucs_B5000
+kind: ucs
+seed: 42
+dem:
+  density: 3000            # kg/m3, Table 2
+  friction: 0.6
+  normal_stiffness: 2.0e8  # N/m
+  shear_stiffness: 2.0e8
+  local_damping: 0.1
+  bond: {tensile_strength: 5000, shear_strength: 5000}   # N
+  particles:
+    shape: {polygon: 8}
+    diameter: {min: 2.14e-3, max: 3.56e-3}
+    count: 2000
+  specimen:
+    width: 0.084           # m (sets the aspect of the placement; the reached size is reported)
+    height: 0.168
+    compaction: {stress: 12.5e3, friction: 0.0, target_void_ratio: 0.20}
+ucs:
+  strain_rate: 0.5         # 1/s
+  max_axial_strain: 0.05
+output:
+  dir: results/ucs_B5000
+  every: 1000              # DEM cycles between rows

@@ -1,0 +1,56 @@
+// The orchestrator's side of dem_adapter: start (or connect to) the DEM
+// process, handshake (role ROLE_DEM_ADAPTER), and the requests a run makes:
+// configure, prepare, run, state, shutdown. Failures are RunErrors naming
+// dem_adapter (and, for a child that died, its exit status or signal).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "bdl/orchestrator/peer_link.hpp"
+
+namespace bdl::orchestrator {
+
+struct DemLinkOptions {
+  std::string endpoint;         // connect here when set (--dem); else start a child
+  std::string adapter_program;  // the dem_adapter executable for a child
+  std::string backend = "native";  // --backend of the child
+  std::string run_dir;          // the child's dem.sock and dem_adapter.log go here
+  std::chrono::milliseconds request_timeout{60000};
+  std::chrono::milliseconds prepare_timeout{1800000};  // compaction of a large specimen
+  std::chrono::milliseconds start_timeout{15000};
+  std::chrono::milliseconds shutdown_grace{5000};
+};
+
+class DemLink {
+ public:
+  static constexpr const char* kPeerName = "dem_adapter";
+
+  explicit DemLink(const DemLinkOptions& options);
+
+  const std::string& endpoint() const { return link_.endpoint(); }
+  const bdl::v1::Hello& peer_hello() const { return link_.peer_hello(); }
+  bool owns_server() const { return link_.owns_server(); }
+  std::string log_path() const { return link_.log_path(); }
+
+  bdl::v1::DemConfigured configure(const bdl::v1::DemConfig& config);
+  bdl::v1::DemPrepared prepare(const bdl::v1::DemPrepare& prepare);
+  // `cycles` DEM steps under `load` (time_step 0: dt_dem0); cycles 0 = status only.
+  bdl::v1::DemStatus run(std::uint64_t cycles, const bdl::v1::DemLoad& load, double time_step_s = 0);
+  bdl::v1::DemStatus status() { return run(0, bdl::v1::DemLoad{}); }
+  void state(bdl::v1::DemState& out);
+
+  std::optional<std::string> shutdown() { return link_.shutdown(); }
+  void abort() { link_.abort(); }
+
+ private:
+  static PeerLinkOptions peer_options(const DemLinkOptions& o);
+
+  DemLinkOptions options_;
+  PeerLink link_;
+  bdl::v1::Reply reply_;
+};
+
+}  // namespace bdl::orchestrator

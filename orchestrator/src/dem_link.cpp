@@ -1,0 +1,57 @@
+#include "bdl/orchestrator/dem_link.hpp"
+
+namespace bdl::orchestrator {
+
+namespace v1 = bdl::v1;
+
+PeerLinkOptions DemLink::peer_options(const DemLinkOptions& o) {
+  PeerLinkOptions p;
+  p.endpoint = o.endpoint;
+  p.program = o.adapter_program;
+  p.args = {"--backend", o.backend};
+  p.run_dir = o.run_dir;
+  p.request_timeout = o.request_timeout;
+  p.start_timeout = o.start_timeout;
+  p.shutdown_grace = o.shutdown_grace;
+  return p;
+}
+
+DemLink::DemLink(const DemLinkOptions& options)
+    : options_(options), link_(kPeerName, v1::ROLE_DEM_ADAPTER, "dem.sock", peer_options(options)) {}
+
+v1::DemConfigured DemLink::configure(const v1::DemConfig& config) {
+  v1::Request req;
+  *req.mutable_configure_dem() = config;
+  link_.call("DEM configure", req, reply_);
+  if (!reply_.has_dem_configured()) throw RunError("dem_adapter answered configure with something else");
+  return reply_.dem_configured();
+}
+
+v1::DemPrepared DemLink::prepare(const v1::DemPrepare& prepare) {
+  v1::Request req;
+  *req.mutable_prepare_dem() = prepare;
+  link_.call("specimen preparation", req, reply_, options_.prepare_timeout);
+  if (!reply_.has_dem_prepared()) throw RunError("dem_adapter answered prepare with something else");
+  return reply_.dem_prepared();
+}
+
+v1::DemStatus DemLink::run(std::uint64_t cycles, const v1::DemLoad& load, double time_step_s) {
+  v1::Request req;
+  auto* r = req.mutable_run_dem();
+  r->set_cycles(cycles);
+  *r->mutable_load() = load;
+  r->set_time_step_s(time_step_s);
+  link_.call("DEM run", req, reply_);
+  if (!reply_.has_dem_status()) throw RunError("dem_adapter answered run with something else");
+  return reply_.dem_status();
+}
+
+void DemLink::state(v1::DemState& out) {
+  v1::Request req;
+  req.mutable_dem_state();
+  link_.call("DEM state request", req, reply_);
+  if (!reply_.has_dem_state()) throw RunError("dem_adapter answered the state request with something else");
+  out.Swap(reply_.mutable_dem_state());
+}
+
+}  // namespace bdl::orchestrator
