@@ -51,10 +51,13 @@ PeakInfo find_peak(const std::vector<StressStrainRow>& rows, double drop) {
 
 namespace {
 
+// Platens and side walls are smooth: with the grains' friction the side
+// walls would carry part of the platen load during confinement.
 v1::DemWall servo(double stress) {
   v1::DemWall w;
   w.set_mode(v1::DemWall::MODE_SERVO);
   w.set_target_stress_pa(stress);
+  w.set_friction(0.0);
   return w;
 }
 
@@ -62,6 +65,7 @@ v1::DemWall moving(double velocity) {
   v1::DemWall w;
   w.set_mode(v1::DemWall::MODE_VELOCITY);
   w.set_velocity_m_s(velocity);
+  w.set_friction(0.0);
   return w;
 }
 

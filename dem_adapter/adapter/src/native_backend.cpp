@@ -282,6 +282,7 @@ void NativeBackend::run(std::uint64_t cycles, const Load& load, double time_step
                                                    : dem::WallMode::fixed;
         wall.velocity = l.mode == WallMode::velocity ? l.velocity * wall.normal : dem::Vec2{};
         wall.target_stress = l.target_stress;
+        wall.friction = l.friction;
       }
       break;
     case LoadKind::none: {

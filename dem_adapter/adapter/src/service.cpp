@@ -132,6 +132,10 @@ Load load_from_wire(const v1::DemLoad& l) {
     }
     wl.velocity = w.velocity_m_s();
     wl.target_stress = w.target_stress_pa();
+    if (w.has_friction()) {
+      if (!(w.friction() >= 0)) invalid("dem_adapter: wall friction must be >= 0");
+      wl.friction = w.friction();
+    }
     out.walls.push_back(wl);
   }
   return out;

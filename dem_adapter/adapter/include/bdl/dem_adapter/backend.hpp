@@ -103,6 +103,7 @@ struct WallLoad {
   WallMode mode = WallMode::fixed;
   double velocity = 0;       // m/s along the wall normal, towards the grains
   double target_stress = 0;  // Pa, servo
+  double friction = -1;      // Coulomb coefficient against grains; < 0: the material's
 };
 
 enum class LoadKind { none, ring_stress, walls };
