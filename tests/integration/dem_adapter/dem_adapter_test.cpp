@@ -1,8 +1,9 @@
-// dem_adapter as a real process (native backend): handshake and version
-// check, requests out of order, a small bonded and drilled ring (150
-// octagons compacted at 12.5 kPa with friction 0.3) prepared, run under its
-// ring stress, queried and thinned, a malformed frame, SIGTERM, and the
-// liggghts backend refused at start with one line.
+// dem_adapter as a real process (native backend; the handshake, version,
+// malformed-frame and SIGTERM checks are in server_contract_test.cpp):
+// requests out of order, a small bonded and drilled ring (150 octagons
+// compacted at 12.5 kPa with friction 0.3) prepared, run under its ring
+// stress, queried and thinned, and the liggghts backend refused at start with
+// one line.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -80,25 +81,6 @@ v1::DemPrepare small_ring() {
   q.set_bond(true);
   q.set_drill(true);
   return q;
-}
-
-TEST(DemAdapter, HelloAnswersAsTheDemAdapterAndAWrongVersionGetsAnError) {
-  AdapterProcess adapter;
-  protocol::Context ctx;
-  protocol::Client client(ctx, adapter.endpoint(), options());
-  const v1::Hello h = connect(client);
-  EXPECT_EQ(h.role(), v1::ROLE_DEM_ADAPTER);
-  EXPECT_EQ(h.protocol_version(), protocol::kProtocolVersion);
-  v1::Request req;
-  req.mutable_hello()->set_protocol_version(protocol::kProtocolVersion + 1);
-  v1::Reply rep;
-  try {
-    client.call(req, rep);
-    FAIL() << "expected an error reply";
-  } catch (const protocol::RemoteError& e) {
-    EXPECT_EQ(e.code(), v1::Error::CODE_VERSION_MISMATCH);
-    EXPECT_NE(std::string(e.what()).find("version"), std::string::npos) << e.what();
-  }
 }
 
 TEST(DemAdapter, RequestsOutOfOrderOrInvalidAreRefusedClearly) {
