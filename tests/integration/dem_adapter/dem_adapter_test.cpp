@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "bdl/protocol/transport.hpp"
+#include "bdl/test/dem_config.hpp"
 #include "bdl/test/server_process.hpp"
 
 namespace bdl {
@@ -46,23 +47,7 @@ constexpr double kCavityDiameter = 8e-3;
 // study's 50 N this small ring (cavity three grains wide, hoop stress about
 // twice the 12.5 kPa at its wall) fails within 2000 cycles after drilling.
 v1::DemConfig small_config() {
-  v1::DemConfig c;
-  c.set_depth_m(1.0);
-  auto* m = c.mutable_material();
-  m->set_density_kg_m3(3000);
-  m->set_normal_stiffness_n_m(2e8);
-  m->set_shear_stiffness_n_m(2e8);
-  m->set_friction(0.6);
-  m->set_local_damping(0.1);
-  c.set_time_step_safety(0.2);
-  c.mutable_bond()->set_tensile_strength_n(500);
-  c.mutable_bond()->set_shear_strength_n(500);
-  auto* p = c.mutable_particles();
-  p->set_polygon_sides(8);
-  p->set_diameter_min_m(2.14e-3);
-  p->set_diameter_max_m(3.56e-3);
-  p->set_count(150);
-  c.set_seed(7);
+  v1::DemConfig c = test::study_dem_config(150, 500, 7);
   c.set_threads(1);
   return c;
 }

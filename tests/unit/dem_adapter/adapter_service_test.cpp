@@ -16,6 +16,7 @@
 #include "bdl/dem_adapter/native_backend.hpp"
 #include "bdl/dem_adapter/service.hpp"
 #include "bdl/protocol/transport.hpp"
+#include "bdl/test/dem_config.hpp"
 
 namespace bdl::dem_adapter {
 namespace {
@@ -23,26 +24,7 @@ namespace {
 using protocol::RequestError;
 
 v1::DemConfig config(std::uint32_t count, double bond_strength) {
-  v1::DemConfig c;
-  c.set_depth_m(1.0);
-  auto* m = c.mutable_material();
-  m->set_density_kg_m3(3000);
-  m->set_normal_stiffness_n_m(2e8);
-  m->set_shear_stiffness_n_m(2e8);
-  m->set_friction(0.6);
-  m->set_local_damping(0.1);
-  c.set_time_step_safety(0.2);
-  if (bond_strength > 0) {
-    c.mutable_bond()->set_tensile_strength_n(bond_strength);
-    c.mutable_bond()->set_shear_strength_n(bond_strength);
-  }
-  auto* p = c.mutable_particles();
-  p->set_polygon_sides(8);
-  p->set_diameter_min_m(2.14e-3);
-  p->set_diameter_max_m(3.56e-3);
-  p->set_count(count);
-  c.set_seed(7);
-  return c;
+  return test::study_dem_config(count, bond_strength, 7);
 }
 
 v1::DemPrepare ring(bool bond, bool drill) {
