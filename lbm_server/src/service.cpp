@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <cmath>
 
 #include "bdl/protocol/transport.hpp"
@@ -164,6 +165,7 @@ void Service::configure(const v1::LbmConfig& config, v1::Reply& reply) {
 
 void Service::step(const v1::ParticleBatch& b, v1::Reply& reply) {
   auto& s = need_solver();
+  const auto t0 = std::chrono::steady_clock::now();
   const int n = b.id_size();
   if (b.shape_size() != n || b.x_size() != n || b.y_size() != n || b.angle_size() != n ||
       b.vx_size() != n || b.vy_size() != n || b.omega_size() != n) {
@@ -192,8 +194,9 @@ void Service::step(const v1::ParticleBatch& b, v1::Reply& reply) {
     throw RequestError(Error::CODE_INVALID_ARGUMENT, e.what());
   }
   f->set_max_mach(s.max_mach());
-  f->set_fluid_mass_kg(s.fluid_mass_kg());
+  f->set_fluid_mass_kg(s.swept_fluid_mass_kg());
   f->set_step(s.step_count());
+  f->set_compute_s(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
 
 void Service::advance(const v1::Advance& a, v1::Reply& reply) {

@@ -607,6 +607,8 @@ void Solver::set_pressure(const std::string& region, double pressure_pa) {
 
 double Solver::max_mach() const { return std::sqrt(3.0 * impl_->last.max_u2); }
 
+double Solver::swept_fluid_mass_kg() const { return impl_->units.node_mass_to_si(impl_->last.mass); }
+
 double Solver::fluid_mass_kg() const {
   const double* f = impl_->current();
   double m = 0;

@@ -5,6 +5,8 @@
 #include <zmq.hpp>
 
 #include <algorithm>
+#include <filesystem>
+#include <string_view>
 #include <vector>
 
 namespace bdl::protocol {
@@ -29,8 +31,22 @@ struct Client::Impl {
   std::unique_ptr<zmq::socket_t> socket;
   zmq::message_t in;
   std::string out;
+  std::string retired;      // a zero-copy frame whose send may still be under way (see transfer)
+  std::vector<char> block;  // the reply arena's first block, kept between calls
+  std::unique_ptr<google::protobuf::Arena> arena;
 
   explicit Impl(zmq::context_t& c) : context(c) {}
+
+  google::protobuf::Arena& reply_arena(std::int64_t bytes) {
+    if (!arena) {
+      block.resize(static_cast<std::size_t>(std::max<std::int64_t>(bytes, 4096)));
+      google::protobuf::ArenaOptions o;
+      o.initial_block = block.data();
+      o.initial_block_size = block.size();
+      arena = std::make_unique<google::protobuf::Arena>(o);
+    }
+    return *arena;
+  }
 
   void open(const std::string& endpoint, const ClientOptions& o) {
     socket = std::make_unique<zmq::socket_t>(context, zmq::socket_type::req);
@@ -63,10 +79,47 @@ void Client::call(const v1::Request& request, v1::Reply& reply) {
 }
 
 void Client::call_raw(const std::string& frame, v1::Reply& reply) {
+  transfer(frame, false);
+  if (!reply.ParseFromArray(impl_->in.data(), static_cast<int>(impl_->in.size()))) {
+    throw TransportError(options_.peer_name + ": reply does not decode");
+  }
+  if (reply.has_error()) {
+    throw RemoteError(reply.error().code(), options_.peer_name + ": " + reply.error().message());
+  }
+}
+
+const v1::Reply& Client::exchange(const v1::Request& request) {
+  if (!request.SerializeToString(&impl_->out)) {
+    throw TransportError(options_.peer_name + ": request does not serialise");
+  }
+  transfer(impl_->out, true);
+  auto& arena = impl_->reply_arena(options_.arena_bytes);
+  arena.Reset();
+  auto& reply = *google::protobuf::Arena::CreateMessage<v1::Reply>(&arena);
+  if (!reply.ParseFromArray(impl_->in.data(), static_cast<int>(impl_->in.size()))) {
+    throw TransportError(options_.peer_name + ": reply does not decode");
+  }
+  if (reply.has_error()) {
+    throw RemoteError(reply.error().code(), options_.peer_name + ": " + reply.error().message());
+  }
+  return reply;
+}
+
+void Client::transfer(const std::string& frame, bool zero_copy) {
   auto& s = *impl_->socket;
+  // A zero-copy frame is ZeroMQ's to read until the reply comes. When none
+  // comes, the socket is dropped with the frame perhaps still queued: its
+  // buffer is then parked in `retired` rather than freed or overwritten.
+  const auto abandon = [&] {
+    if (zero_copy) impl_->retired.swap(impl_->out);
+    impl_->open(endpoint_, options_);
+  };
   try {
-    if (!s.send(zmq::buffer(frame), zmq::send_flags::none)) {
-      impl_->open(endpoint_, options_);
+    // A null free function makes ZeroMQ send the buffer as it is.
+    zmq::message_t msg = zero_copy ? zmq::message_t(const_cast<char*>(frame.data()), frame.size(), nullptr, nullptr)
+                                   : zmq::message_t(frame.data(), frame.size());
+    if (!s.send(msg, zmq::send_flags::none)) {
+      abandon();
       throw TimeoutError(options_.peer_name + " took no request within " +
                          std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
     }
@@ -74,7 +127,7 @@ void Client::call_raw(const std::string& frame, v1::Reply& reply) {
     zmq::poll(&item, 1, options_.timeout);
     if ((item.revents & ZMQ_POLLIN) == 0) {
       // A REQ socket that sent without receiving cannot send again: rebuild it.
-      impl_->open(endpoint_, options_);
+      abandon();
       throw TimeoutError(options_.peer_name + " did not answer within " +
                          std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
     }
@@ -82,12 +135,6 @@ void Client::call_raw(const std::string& frame, v1::Reply& reply) {
     if (!got) throw TransportError(options_.peer_name + ": receive failed");
   } catch (const zmq::error_t& e) {
     throw TransportError(options_.peer_name + " at " + endpoint_ + ": " + e.what());
-  }
-  if (!reply.ParseFromArray(impl_->in.data(), static_cast<int>(impl_->in.size()))) {
-    throw TransportError(options_.peer_name + ": reply does not decode");
-  }
-  if (reply.has_error()) {
-    throw RemoteError(reply.error().code(), options_.peer_name + ": " + reply.error().message());
   }
 }
 
@@ -135,7 +182,21 @@ Server::Server(Context& context, const std::string& bind_endpoint, ServerOptions
   }
 }
 
-Server::~Server() = default;
+Server::~Server() {
+  // ZeroMQ leaves a bound ipc:// socket file behind; the server that bound
+  // it removes it, so that no run leaves stale sockets.
+  std::string ep;
+  try {
+    ep = endpoint();
+    impl_->socket.close();
+  } catch (const zmq::error_t&) {
+  }
+  constexpr std::string_view kIpc = "ipc://";
+  if (ep.rfind(kIpc, 0) == 0 && ep.size() > kIpc.size() && ep[kIpc.size()] != '@') {
+    std::error_code ec;
+    std::filesystem::remove(ep.substr(kIpc.size()), ec);
+  }
+}
 
 std::string Server::endpoint() const { return impl_->socket.get(zmq::sockopt::last_endpoint); }
 

@@ -42,6 +42,16 @@ class EchoServer {
           rep.mutable_ack();
           return false;
         }
+        if (req.has_step()) {  // forces (id, -x, -y) per particle: a data-plane stand-in
+          auto* f = rep.mutable_forces();
+          f->mutable_id()->CopyFrom(req.step().id());
+          f->mutable_fx()->Assign(req.step().x().begin(), req.step().x().end());
+          f->mutable_fy()->Assign(req.step().y().begin(), req.step().y().end());
+          for (auto& v : *f->mutable_fx()) v = -v;
+          for (auto& v : *f->mutable_fy()) v = -v;
+          f->set_step(static_cast<std::uint64_t>(req.step().id_size()));
+          return true;
+        }
         if (req.has_advance() && req.advance().steps() == 7) {
           throw RequestError(v1::Error::CODE_BAD_STATE, "echo: seven is refused");
         }
@@ -86,6 +96,36 @@ TEST_P(Transport, HandshakeAndRequests) {
     ASSERT_TRUE(rep.has_status());
     EXPECT_EQ(rep.status().step(), k);
   }
+}
+
+// The data-plane call: replies parsed into the client's reused arena, valid
+// until the next call; errors still raised; a 2000-particle batch round-trips.
+TEST_P(Transport, ExchangeReturnsEachReplyInTheReusedArena) {
+  EchoServer server(ctx, endpoint_for(GetParam()));
+  Client client(ctx, server.endpoint(), {.peer_name = "echo", .timeout = std::chrono::milliseconds(5000)});
+  v1::Request req;
+  auto* b = req.mutable_step();
+  for (std::uint32_t k = 0; k < 2000; ++k) {
+    b->add_id(k);
+    b->add_x(0.001 * k);
+    b->add_y(-0.002 * k);
+  }
+  const v1::Reply* first = nullptr;
+  for (int round = 0; round < 3; ++round) {
+    b->set_x(5, 0.5 + round);
+    const v1::Reply& rep = client.exchange(req);
+    if (!first) first = &rep;
+    EXPECT_EQ(&rep, first) << "the reply moved: not the reused arena";
+    ASSERT_TRUE(rep.has_forces());
+    ASSERT_EQ(rep.forces().fx_size(), 2000);
+    EXPECT_EQ(rep.forces().fx(5), -(0.5 + round));
+    EXPECT_EQ(rep.forces().fy(1999), 0.002 * 1999);
+    EXPECT_EQ(rep.forces().id(1234), 1234u);
+  }
+  v1::Request seven;
+  seven.mutable_advance()->set_steps(7);
+  EXPECT_THROW(client.exchange(seven), RemoteError);
+  EXPECT_EQ(client.exchange(req).forces().step(), 2000u);  // still in step
 }
 
 TEST_P(Transport, HandlerErrorsBecomeErrorReplies) {
@@ -143,6 +183,17 @@ TEST_P(Transport, ShutdownEndsServeAndLaterRequestsTimeOutNamingThePeer) {
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
   // The client is usable after a timeout (its socket was rebuilt).
   EXPECT_THROW(client.call(req, rep), TimeoutError);
+}
+
+TEST(TransportIpc, AnEndedServerRemovesItsSocketFile) {
+  Context ctx;
+  const std::string ep = endpoint_for("ipc");
+  const std::string path = ep.substr(6);
+  {
+    EchoServer server(ctx, ep);
+    EXPECT_TRUE(std::filesystem::exists(path));
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 TEST_P(Transport, WrongRoleIsReported) {

@@ -114,6 +114,9 @@ class Solver {
   // Diagnostics over the current state.
   double max_mach() const;
   double fluid_mass_kg() const;  // whole depth
+  // The fluid mass entering the last step's collision (kg, whole depth): a
+  // by-product of the sweep, so free, where fluid_mass_kg() reads the lattice.
+  double swept_fluid_mass_kg() const;
   // Total fluid momentum (kg m/s, whole depth).
   std::array<double, 2> fluid_momentum() const;
   // max |u(t) - u(t - dt)| / max |u(t)| over the last step.

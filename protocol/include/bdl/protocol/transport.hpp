@@ -66,6 +66,9 @@ struct ClientOptions {
   std::string peer_name = "peer";  // used in every error message, e.g. "lbm_server"
   std::chrono::milliseconds timeout{30000};
   std::int64_t max_message_bytes = kDefaultMaxMessageBytes;
+  // First block of exchange()'s reply arena; a 2000-particle HydroForces
+  // needs about 60 kB.
+  std::int64_t arena_bytes = 1LL << 20;
 };
 
 // REQ side. Not thread-safe; one outstanding request at a time. After a
@@ -85,6 +88,13 @@ class Client {
   void call(const v1::Request& request, v1::Reply& reply);
   // Same, with a raw frame (tests send malformed bytes through this).
   void call_raw(const std::string& frame, v1::Reply& reply);
+  // Sends `request` and parses the reply into an arena the client owns and
+  // reuses: the reference is valid until the next call. This is the
+  // data-plane call: once the arena's first block has room for the reply, a
+  // steady exchange makes no heap allocation of ours (a heap Reply frees and
+  // rebuilds its oneof body, and so its arrays, at every parse). The request
+  // is sent without a copy into ZeroMQ.
+  const v1::Reply& exchange(const v1::Request& request);
 
   // Sends Hello with kProtocolVersion and checks the peer's role and version.
   v1::Hello handshake(v1::Role my_role, v1::Role expected_peer_role);
@@ -93,6 +103,9 @@ class Client {
   const ClientOptions& options() const { return options_; }
 
  private:
+  // Sends one frame and receives the answer into the Impl's message.
+  void transfer(const std::string& frame, bool zero_copy);
+
   struct Impl;
   std::string endpoint_;
   ClientOptions options_;
