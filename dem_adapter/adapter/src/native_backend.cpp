@@ -61,7 +61,19 @@ dem::WorldParams world_params(const Config& c) {
   w.material.friction = c.friction;
   w.material.local_damping = c.local_damping;
   w.threads = std::max(1, c.threads);
+  const double reduced = c.fluid_density > 0 ? 1.0 - c.fluid_density / c.density : 1.0;
+  w.gravity = {reduced * c.gravity.x, reduced * c.gravity.y};
   return w;
+}
+
+// The configured shape at a given circumscribed diameter.
+dem::Shape shape_of(const Config& c, double diameter) {
+  switch (c.particles.kind) {
+    case ShapeKind::polygon: return dem::Shape::regular_polygon(c.particles.sides, diameter);
+    case ShapeKind::vertices: return scaled_vertices(c.particles.vertices, 0.5 * diameter);
+    case ShapeKind::circle: break;
+  }
+  return dem::Shape::disc(diameter);
 }
 
 }  // namespace
@@ -78,6 +90,15 @@ struct NativeBackend::Impl {
   dem::RectangleWalls walls;
   double cavity_radius = 0;  // m, once drilled
   double last_dt = 0;
+
+  // The world's external loads are the sum of two parts kept here by grain
+  // index: the specimen boundary's (ring loading) and the fluid's (held
+  // between coupling exchanges).
+  std::vector<double> boundary_fx, boundary_fy;
+  std::vector<double> hydro_fx, hydro_fy, hydro_t;
+  std::uint64_t reloaded_at = 0;
+  bool reload_due = true;
+  std::optional<double> ring_stress;  // of the last run, when it loaded the ring
 
   // Bond bookkeeping: bonds made per grain id (dense: ids start at 0), and the
   // broken ones, from the world's event list read up to `absorbed`.
@@ -97,13 +118,14 @@ struct NativeBackend::Impl {
   }
 
   dem::Vec2 centre() const {
-    if (kind == SpecimenKind::ring) return {0, 0};
+    if (kind != SpecimenKind::rectangle) return {0, 0};
     const dem::Wall& l = world->wall(walls.index[0]);
     const dem::Wall& b = world->wall(walls.index[2]);
     return {l.point.x + 0.5 * dem::rectangle_width(*world, walls), b.point.y + 0.5 * dem::rectangle_height(*world, walls)};
   }
 
   double area() const {
+    if (kind == SpecimenKind::layout) return 0;  // no specimen boundary: no averaged stress
     if (kind == SpecimenKind::ring) {
       return ring->area(*world) - std::numbers::pi * cavity_radius * cavity_radius;
     }
@@ -125,7 +147,33 @@ struct NativeBackend::Impl {
 
   void reload_ring(double stress) {
     ring->detect(*world);
-    ring->apply(*world, stress);
+    ring->apply(*world, stress);  // writes the boundary part into the world's arrays
+    boundary_fx.assign(world->fx_ext().begin(), world->fx_ext().end());
+    boundary_fy.assign(world->fy_ext().begin(), world->fy_ext().end());
+    reloaded_at = world->cycle();
+    reload_due = false;
+    compose_loads();
+  }
+
+  void clear_boundary() {
+    boundary_fx.assign(world->size(), 0.0);
+    boundary_fy.assign(world->size(), 0.0);
+    compose_loads();
+  }
+
+  void compose_loads() {
+    const std::size_t n = world->size();
+    boundary_fx.resize(n, 0.0);
+    boundary_fy.resize(n, 0.0);
+    hydro_fx.resize(n, 0.0);
+    hydro_fy.resize(n, 0.0);
+    hydro_t.resize(n, 0.0);
+    auto fx = world->fx_ext(), fy = world->fy_ext(), t = world->torque_ext();
+    for (std::size_t k = 0; k < n; ++k) {
+      fx[k] = boundary_fx[k] + hydro_fx[k];
+      fy[k] = boundary_fy[k] + hydro_fy[k];
+      t[k] = hydro_t[k];
+    }
   }
 
   void update_wall_lengths() {
@@ -136,6 +184,67 @@ struct NativeBackend::Impl {
     world->wall(walls.index[3]).length = w;
   }
 };
+
+namespace {
+
+// Grains where the layout puts them, in a box of fixed walls when asked.
+Prepared prepare_layout(NativeBackend::Impl& m, const Config& c, const Layout& l) {
+  const std::size_t n = l.x.size();
+  if (n == 0) throw std::invalid_argument("dem_adapter: the layout has no grains");
+  if (l.y.size() != n || l.diameter.size() != n || (!l.angle.empty() && l.angle.size() != n))
+    throw std::invalid_argument("dem_adapter: layout arrays of different length");
+  if (l.has_container && !(l.x_max > l.x_min && l.y_max > l.y_min))
+    throw std::invalid_argument("dem_adapter: the layout's container is empty");
+  NativeBackend::Impl fresh;
+  fresh.config = c;
+  fresh.kind = SpecimenKind::layout;
+  fresh.world = std::make_unique<dem::World>(world_params(c));
+  dem::World& w = *fresh.world;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(l.diameter[k] > 0) || !std::isfinite(l.x[k]) || !std::isfinite(l.y[k]))
+      throw std::invalid_argument("dem_adapter: layout grain " + std::to_string(k) +
+                                  " needs a finite position and a diameter > 0");
+    const dem::Pose pose{l.x[k], l.y[k], l.angle.empty() ? 0.0 : l.angle[k]};
+    if (l.has_container) {
+      const double r = 0.5 * l.diameter[k];
+      if (pose.x - r < l.x_min || pose.x + r > l.x_max || pose.y - r < l.y_min || pose.y + r > l.y_max)
+        throw std::invalid_argument("dem_adapter: layout grain " + std::to_string(k) +
+                                    " does not fit inside the container");
+    }
+    const std::uint32_t id = w.add_grain(shape_of(c, l.diameter[k]), pose);
+    if (l.fixed) w.set_driven(id, true);  // at rest for good
+  }
+  if (l.has_container) {
+    const auto wall = [&](dem::Vec2 point, dem::Vec2 normal, double length) {
+      dem::Wall x;
+      x.point = point;
+      x.normal = normal;
+      x.length = length;
+      w.add_wall(x);
+    };
+    const double width = l.x_max - l.x_min, height = l.y_max - l.y_min;
+    wall({l.x_min, l.y_min}, {1, 0}, height);
+    wall({l.x_max, l.y_min}, {-1, 0}, height);
+    wall({l.x_min, l.y_min}, {0, 1}, width);
+    wall({l.x_min, l.y_max}, {0, -1}, width);
+  }
+  fresh.dt0 = w.stable_time_step(c.time_step_safety);
+  fresh.last_dt = fresh.dt0;
+  fresh.mean_diameter = m.mean_diameter;
+  Prepared out;
+  out.grains = w.size();
+  out.settled = true;
+  out.within_tolerance = true;
+  out.dt_dem0 = fresh.dt0;
+  if (l.has_container) {
+    out.width = l.x_max - l.x_min;
+    out.height = l.y_max - l.y_min;
+  }
+  m = std::move(fresh);
+  return out;
+}
+
+}  // namespace
 
 NativeBackend::NativeBackend() : impl_(std::make_unique<Impl>()) {}
 NativeBackend::~NativeBackend() = default;
@@ -172,6 +281,12 @@ Prepared NativeBackend::prepare(const PrepareSpec& spec) {
   Impl& m = *impl_;
   const Config& c = m.need_config();
   const auto t0 = std::chrono::steady_clock::now();
+  if (spec.kind == SpecimenKind::layout) {
+    if (spec.bond || spec.drill) throw std::invalid_argument("dem_adapter: a layout is neither bonded nor drilled");
+    Prepared out = prepare_layout(m, c, spec.layout);
+    out.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  }
   if (spec.bond && !c.bond)
     throw std::invalid_argument("dem_adapter: bonding asked for but the configuration has no bond strengths");
   if (spec.drill && spec.kind != SpecimenKind::ring)
@@ -285,18 +400,30 @@ void NativeBackend::run(std::uint64_t cycles, const Load& load, double time_step
         wall.friction = l.friction;
       }
       break;
-    case LoadKind::none: {
-      auto fx = w.fx_ext(), fy = w.fy_ext();
-      std::fill(fx.begin(), fx.end(), 0.0);
-      std::fill(fy.begin(), fy.end(), 0.0);
-      break;
-    }
+    case LoadKind::none: break;
   }
+  if (load.kind != LoadKind::ring_stress) {
+    m.clear_boundary();
+  } else if (!m.ring_stress || *m.ring_stress != load.stress) {
+    m.reload_due = true;
+  }
+  m.ring_stress = load.kind == LoadKind::ring_stress ? std::optional<double>(load.stress) : std::nullopt;
   m.last_dt = dt;
+  // Re-detection runs on the world's cycle count, so that a coupled run's
+  // short calls (n_sub cycles each) keep the same rhythm as one long call.
   for (std::uint64_t k = 0; k < cycles; ++k) {
-    if (k % kReloadEvery == 0) {
+    const bool due = m.reload_due || w.cycle() - m.reloaded_at >= kReloadEvery;
+    if (due) {
       if (load.kind == LoadKind::ring_stress) m.reload_ring(load.stress);
-      if (m.kind == SpecimenKind::rectangle) m.update_wall_lengths();
+      if (m.kind == SpecimenKind::rectangle) {
+        m.update_wall_lengths();
+        m.reloaded_at = w.cycle();
+        m.reload_due = false;
+      }
+      if (m.kind == SpecimenKind::layout) {
+        m.reloaded_at = w.cycle();
+        m.reload_due = false;
+      }
     }
     w.step(dt);
   }
@@ -331,8 +458,51 @@ void NativeBackend::remove(const std::vector<std::uint32_t>& ids) {
   v.erase(std::unique(v.begin(), v.end()), v.end());
   for (std::uint32_t id : v)
     if (!w.contains(id)) throw std::invalid_argument("dem_adapter: no grain with id " + std::to_string(id));
-  impl_->absorb_events();  // events of removed grains keep their place in the counts
+  Impl& m = *impl_;
+  m.absorb_events();  // events of removed grains keep their place in the counts
+  // The boundary part follows its grains; the fluid part is cleared (the
+  // next exchange sets it for the grains left).
+  m.boundary_fx.resize(w.size(), 0.0);
+  m.boundary_fy.resize(w.size(), 0.0);
+  std::vector<std::size_t> gone;
+  gone.reserve(v.size());
+  for (std::uint32_t id : v) gone.push_back(w.index_of(id));
+  std::sort(gone.rbegin(), gone.rend());
+  for (std::size_t k : gone) {
+    m.boundary_fx.erase(m.boundary_fx.begin() + static_cast<std::ptrdiff_t>(k));
+    m.boundary_fy.erase(m.boundary_fy.begin() + static_cast<std::ptrdiff_t>(k));
+  }
   for (std::uint32_t id : v) w.remove(id);
+  m.hydro_fx.assign(w.size(), 0.0);
+  m.hydro_fy.assign(w.size(), 0.0);
+  m.hydro_t.assign(w.size(), 0.0);
+  m.compose_loads();
+}
+
+void NativeBackend::shapes(std::vector<GrainShape>& out) const {
+  const dem::World& w = impl_->need_world();
+  out.resize(w.size());
+  const auto ids = w.ids();
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    const dem::Shape& sh = w.shape(k);
+    GrainShape& g = out[k];
+    g.id = ids[k];
+    g.radius = sh.is_disc() ? sh.radius() : 0.0;
+    g.vertices.clear();
+    for (const auto& q : sh.vertices()) g.vertices.push_back({q.x, q.y});
+  }
+}
+
+void NativeBackend::set_hydro(std::span<const double> fx, std::span<const double> fy, std::span<const double> torque) {
+  Impl& m = *impl_;
+  const dem::World& w = m.need_world();
+  if (fx.size() != w.size() || fy.size() != w.size() || torque.size() != w.size())
+    throw std::invalid_argument("dem_adapter: hydrodynamic loads for " + std::to_string(fx.size()) + " grains, " +
+                                std::to_string(w.size()) + " present");
+  m.hydro_fx.assign(fx.begin(), fx.end());
+  m.hydro_fy.assign(fy.begin(), fy.end());
+  m.hydro_t.assign(torque.begin(), torque.end());
+  m.compose_loads();
 }
 
 Status NativeBackend::status() {

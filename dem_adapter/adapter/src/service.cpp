@@ -85,6 +85,11 @@ Config config_from_wire(const v1::DemConfig& c) {
   out.particles.count = p.count();
   out.seed = c.seed();
   out.threads = c.threads() > 0 ? static_cast<int>(c.threads()) : 1;
+  if (c.has_gravity_m_s2()) out.gravity = {c.gravity_m_s2().x(), c.gravity_m_s2().y()};
+  if (!std::isfinite(out.gravity.x) || !std::isfinite(out.gravity.y)) invalid("dem_adapter: gravity must be finite");
+  out.fluid_density = c.fluid_density_kg_m3();
+  if (!(out.fluid_density >= 0) || !std::isfinite(out.fluid_density))
+    invalid("dem_adapter: fluid density must be >= 0");
   return out;
 }
 
@@ -101,7 +106,27 @@ PrepareSpec prepare_from_wire(const v1::DemPrepare& q) {
       s.width = q.rectangle().width_m();
       s.height = q.rectangle().height_m();
       break;
-    case v1::DemPrepare::SPECIMEN_NOT_SET: invalid("dem_adapter: DemPrepare has no specimen (ring or rectangle)");
+    case v1::DemPrepare::kLayout: {
+      s.kind = SpecimenKind::layout;
+      const auto& l = q.layout();
+      s.layout.x.assign(l.x().begin(), l.x().end());
+      s.layout.y.assign(l.y().begin(), l.y().end());
+      s.layout.angle.assign(l.angle().begin(), l.angle().end());
+      s.layout.diameter.assign(l.diameter_m().begin(), l.diameter_m().end());
+      s.layout.has_container = l.has_container();
+      if (l.has_container()) {
+        s.layout.x_min = l.container().x_min();
+        s.layout.y_min = l.container().y_min();
+        s.layout.x_max = l.container().x_max();
+        s.layout.y_max = l.container().y_max();
+      }
+      s.layout.fixed = l.fixed();
+      s.bond = q.bond();
+      s.drill = q.drill();
+      return s;  // no compaction
+    }
+    case v1::DemPrepare::SPECIMEN_NOT_SET:
+      invalid("dem_adapter: DemPrepare has no specimen (ring, rectangle or layout)");
   }
   if (!q.has_compaction()) invalid("dem_adapter: DemPrepare.compaction is missing");
   s.compaction_stress = q.compaction().stress_pa();
@@ -141,6 +166,19 @@ Load load_from_wire(const v1::DemLoad& l) {
   return out;
 }
 
+struct Service::Coupling {
+  protocol::Context context;
+  std::unique_ptr<protocol::Client> client;
+  std::string lbm_version;
+  std::uint32_t n_sub = 1;
+  double dt_lb = 0, dt_dem = 0;
+  v1::Request request;  // its step body is refilled in place every exchange
+  // Totals since DemCouple.
+  std::uint64_t exchanges = 0, lbm_step = 0;
+  double max_mach = 0, fluid_mass = 0;
+  double lbm_wall = 0, dem_wall = 0, messaging_wall = 0;
+};
+
 Service::Service(std::unique_ptr<Backend> backend) : backend_(std::move(backend)) {
   if (!backend_) throw std::invalid_argument("dem_adapter: no backend");
 }
@@ -171,6 +209,7 @@ bool Service::handle(const v1::Request& request, v1::Reply& reply) {
     case R::kRunDem: run(request.run_dem(), reply); return true;
     case R::kDemState: state(reply); return true;
     case R::kRemoveGrains: remove(request.remove_grains(), reply); return true;
+    case R::kCoupleDem: couple(request.couple_dem(), reply); return true;
     case R::kShutdown:
       reply.mutable_ack();
       spdlog::info("shutdown requested");
@@ -211,11 +250,17 @@ void Service::configure(const v1::DemConfig& wire, v1::Reply& reply) {
 
 void Service::prepare(const v1::DemPrepare& wire, v1::Reply& reply) {
   const PrepareSpec s = prepare_from_wire(wire);
-  spdlog::info("prepare: {} specimen, compaction at {:.4g} Pa, friction {:.3g}, target void ratio {:.3g}",
-               s.kind == SpecimenKind::ring ? "ring" : "rectangle", s.compaction_stress, s.compaction_friction,
-               s.target_void_ratio);
+  if (s.kind != SpecimenKind::layout)
+    spdlog::info("prepare: {} specimen, compaction at {:.4g} Pa, friction {:.3g}, target void ratio {:.3g}",
+                 s.kind == SpecimenKind::ring ? "ring" : "rectangle", s.compaction_stress, s.compaction_friction,
+                 s.target_void_ratio);
   const Prepared r = guarded([&] { return backend_->prepare(s); });
-  if (s.kind == SpecimenKind::ring) {
+  dt_dem0_ = r.dt_dem0;
+  coupling_.reset();  // the shapes registered with an lbm_server are the old specimen's
+  if (s.kind == SpecimenKind::layout) {
+    spdlog::info("prepare: {} grains at given places{}{}, dt_dem0 {:.4g} s", r.grains,
+                 s.layout.fixed ? ", fixed" : "", s.layout.has_container ? ", in a walled box" : "", r.dt_dem0);
+  } else if (s.kind == SpecimenKind::ring) {
     spdlog::info("prepare: void ratio {:.4f} after {} cycles ({}), radius {:.4g} m, {} bonds, {} grains drilled, "
                  "{} grains left, {:.2f} s",
                  r.void_ratio, r.cycles, r.settled ? "settled" : "not settled", r.radius, r.bonds, r.drilled, r.grains,
@@ -229,7 +274,7 @@ void Service::prepare(const v1::DemPrepare& wire, v1::Reply& reply) {
                  r.void_ratio, r.cycles, r.settled ? "settled" : "not settled", r.width, r.height, r.bonds,
                  r.wall_time);
   }
-  if (!r.within_tolerance)
+  if (!r.within_tolerance && s.kind != SpecimenKind::layout)
     spdlog::warn("prepare: void ratio {:.4f} is not within 0.02 of the target {:.4f}", r.void_ratio,
                  s.target_void_ratio);
   auto* out = reply.mutable_dem_prepared();
@@ -253,10 +298,17 @@ void Service::run(const v1::DemRun& wire, v1::Reply& reply) {
   if (wire.time_step_s() < 0 || !std::isfinite(wire.time_step_s()))
     invalid("dem_adapter: DemRun.time_step_s must be >= 0 (0 = dt_dem0)");
   const auto t0 = std::chrono::steady_clock::now();
-  guarded([&] {
-    backend_->run(wire.cycles(), load, wire.time_step_s());
-    return 0;
-  });
+  if (wire.coupled()) {
+    if (!coupling_) throw RequestError(Error::CODE_BAD_STATE, "dem_adapter: a coupled run needs DemCouple first");
+    const std::uint64_t n = coupling_->n_sub;
+    const std::uint64_t exchanges = (wire.cycles() + n - 1) / n;
+    for (std::uint64_t e = 0; e < exchanges; ++e) exchange(load);
+  } else {
+    guarded([&] {
+      backend_->run(wire.cycles(), load, wire.time_step_s());
+      return 0;
+    });
+  }
   const Status st = guarded([&] { return backend_->status(); });
   spdlog::debug("run: {} cycles in {:.3f} s, cycle {}, mean stress {:.4g} Pa, {} bonds broken",
                 wire.cycles(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), st.cycle,
@@ -285,6 +337,124 @@ void Service::run(const v1::DemRun& wire, v1::Reply& reply) {
   }
   out->set_area_m2(st.area);
   out->set_time_step_s(st.time_step);
+  if (coupling_) {
+    const Coupling& c = *coupling_;
+    out->set_exchanges(c.exchanges);
+    out->set_max_mach(c.max_mach);
+    out->set_fluid_mass_kg(c.fluid_mass);
+    out->set_lbm_step(c.lbm_step);
+    out->set_lbm_wall_s(c.lbm_wall);
+    out->set_dem_wall_s(c.dem_wall);
+    out->set_messaging_wall_s(c.messaging_wall);
+  }
+}
+
+void Service::couple(const v1::DemCouple& wire, v1::Reply& reply) {
+  if (dt_dem0_ <= 0) throw RequestError(Error::CODE_BAD_STATE, "dem_adapter: no specimen yet (send DemPrepare first)");
+  if (wire.lbm_endpoint().empty()) invalid("dem_adapter: DemCouple.lbm_endpoint is empty");
+  if (!(wire.lbm_time_step_s() > 0) || !std::isfinite(wire.lbm_time_step_s()))
+    invalid("dem_adapter: DemCouple.lbm_time_step_s must be > 0");
+  coupling_.reset();
+  auto c = std::make_unique<Coupling>();
+  protocol::ClientOptions co;
+  co.peer_name = "lbm_server";
+  co.timeout = std::chrono::milliseconds(wire.timeout_ms() > 0 ? wire.timeout_ms() : 30000);
+  // Eqs. 16-17 of the study: whole DEM steps per LBM step, no larger than dt_dem0.
+  c->dt_lb = wire.lbm_time_step_s();
+  const double ratio = c->dt_lb / dt_dem0_;
+  if (ratio > 1e7) invalid("dem_adapter: dt_lb / dt_dem0 = " + std::to_string(ratio) + " sub-steps is not sensible");
+  c->n_sub = static_cast<std::uint32_t>(std::max(1.0, std::ceil(ratio * (1 - 1e-12))));
+  c->dt_dem = c->dt_lb / c->n_sub;
+  std::vector<GrainShape> shapes;
+  guarded([&] {
+    backend_->shapes(shapes);
+    return 0;
+  });
+  try {
+    c->client = std::make_unique<protocol::Client>(c->context, wire.lbm_endpoint(), co);
+    c->lbm_version = c->client->handshake(v1::ROLE_DEM_ADAPTER, v1::ROLE_LBM_SERVER).software_version();
+    v1::Request req;
+    auto* reg = req.mutable_register_shapes();
+    for (const auto& g : shapes) {
+      auto* sh = reg->add_shapes();
+      sh->set_id(g.id);
+      if (g.radius > 0) {
+        sh->mutable_circle()->set_radius_m(g.radius);
+      } else {
+        auto* poly = sh->mutable_polygon();
+        for (const auto& v : g.vertices) {
+          poly->add_x(v.x);
+          poly->add_y(v.y);
+        }
+      }
+    }
+    v1::Reply rep;
+    c->client->call(req, rep);
+  } catch (const protocol::TransportError& e) {
+    // The orchestrator gets the reason in one line, with the peer named.
+    throw RequestError(Error::CODE_BAD_STATE, std::string("dem_adapter: coupling to ") + wire.lbm_endpoint() +
+                                                  " failed: " + e.what());
+  }
+  spdlog::info("coupled to lbm_server at {} ({}): {} shapes, dt_lb {:.4g} s, dt_dem0 {:.4g} s, n_sub = {}, "
+               "dt_dem {:.4g} s",
+               wire.lbm_endpoint(), c->lbm_version, shapes.size(), c->dt_lb, dt_dem0_, c->n_sub, c->dt_dem);
+  auto* out = reply.mutable_dem_coupled();
+  out->set_sub_steps(c->n_sub);
+  out->set_dt_dem_s(c->dt_dem);
+  out->set_shapes(static_cast<std::uint32_t>(shapes.size()));
+  out->set_lbm_software_version(c->lbm_version);
+  coupling_ = std::move(c);
+}
+
+void Service::exchange(const Load& load) {
+  Coupling& c = *coupling_;
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  guarded([&] {
+    backend_->state(state_);
+    return 0;
+  });
+  auto* b = c.request.mutable_step();
+  b->mutable_id()->Assign(state_.id.begin(), state_.id.end());
+  b->mutable_shape()->Assign(state_.id.begin(), state_.id.end());  // each grain is registered under its id
+  b->mutable_x()->Assign(state_.x.begin(), state_.x.end());
+  b->mutable_y()->Assign(state_.y.begin(), state_.y.end());
+  b->mutable_angle()->Assign(state_.angle.begin(), state_.angle.end());
+  b->mutable_vx()->Assign(state_.vx.begin(), state_.vx.end());
+  b->mutable_vy()->Assign(state_.vy.begin(), state_.vy.end());
+  b->mutable_omega()->Assign(state_.omega.begin(), state_.omega.end());
+  const v1::Reply* rep = nullptr;
+  try {
+    rep = &c.client->exchange(c.request);
+  } catch (const protocol::TransportError& e) {
+    throw RequestError(Error::CODE_BAD_STATE, std::string("dem_adapter: exchange ") + std::to_string(c.exchanges + 1) +
+                                                  " failed: " + e.what());
+  }
+  if (!rep->has_forces()) throw RequestError(Error::CODE_INTERNAL, "dem_adapter: lbm_server answered a step with something else");
+  const auto& f = rep->forces();
+  const auto n = static_cast<int>(state_.id.size());
+  if (f.fx_size() != n || f.fy_size() != n || f.torque_size() != n)
+    throw RequestError(Error::CODE_INTERNAL, "dem_adapter: lbm_server returned forces for " +
+                                                 std::to_string(f.fx_size()) + " of " + std::to_string(n) + " grains");
+  const auto un = static_cast<std::size_t>(n);
+  guarded([&] {
+    backend_->set_hydro({f.fx().data(), un}, {f.fy().data(), un}, {f.torque().data(), un});
+    return 0;
+  });
+  c.max_mach = f.max_mach();
+  c.fluid_mass = f.fluid_mass_kg();
+  c.lbm_step = f.step();
+  const double compute = f.compute_s();
+  const auto t1 = clock::now();
+  guarded([&] {
+    backend_->run(c.n_sub, load, c.dt_dem);
+    return 0;
+  });
+  const auto t2 = clock::now();
+  ++c.exchanges;
+  c.lbm_wall += compute;
+  c.messaging_wall += std::chrono::duration<double>(t1 - t0).count() - compute;
+  c.dem_wall += std::chrono::duration<double>(t2 - t1).count();
 }
 
 void Service::state(v1::Reply& reply) {

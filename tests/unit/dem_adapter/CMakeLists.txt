@@ -13,7 +13,7 @@ gtest_discover_tests(dem_unit_tests TEST_PREFIX "unit.dem." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 60 LABELS unit)
 
 # The dem_adapter's request handler over the native backend, in-process.
-add_executable(dem_adapter_unit_tests adapter_service_test.cpp)
+add_executable(dem_adapter_unit_tests adapter_service_test.cpp coupling_test.cpp)
 target_link_libraries(dem_adapter_unit_tests PRIVATE bdl::dem_adapter bdl::test_support GTest::gtest_main
   bdl::warnings)
 gtest_discover_tests(dem_adapter_unit_tests TEST_PREFIX "unit.dem_adapter." DISCOVERY_TIMEOUT 30

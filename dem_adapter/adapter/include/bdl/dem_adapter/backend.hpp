@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -58,6 +59,11 @@ struct Config {
   ParticleSpec particles;
   std::uint64_t seed = 42;
   int threads = 1;
+  Point gravity;                    // m/s^2, on every grain
+  // kg/m^3; > 0: a fluid at rest surrounds the grains, which then feel
+  // gravity times (1 - fluid_density / density) (buoyancy; the lattice has
+  // no hydrostatic pressure gradient to supply it).
+  double fluid_density = 0;
 };
 
 struct Configured {
@@ -67,7 +73,16 @@ struct Configured {
   double solid_area = 0;  // m^2
 };
 
-enum class SpecimenKind { ring, rectangle };
+enum class SpecimenKind { ring, rectangle, layout };
+
+// Grains at given places: entry k of every vector is grain k (layout).
+struct Layout {
+  std::vector<double> x, y, angle;  // m, m, rad (angle empty = all 0)
+  std::vector<double> diameter;     // m, circumscribed
+  bool has_container = false;       // fixed walls on the four sides of the box
+  double x_min = 0, y_min = 0, x_max = 0, y_max = 0;  // m
+  bool fixed = false;               // the grains never move
+};
 
 struct PrepareSpec {
   SpecimenKind kind = SpecimenKind::ring;
@@ -80,6 +95,7 @@ struct PrepareSpec {
   std::uint64_t max_cycles = 2000000;
   bool bond = false;   // bond every contact after compaction
   bool drill = false;  // ring: remove the grains centred inside the cavity
+  Layout layout;       // layout: no compaction, bonding or drilling
 };
 
 struct Prepared {
@@ -136,6 +152,13 @@ struct Status {
   double time_step = 0;  // s, of the last run
 };
 
+// A grain's shape for the fluid side: a disc or a convex polygon.
+struct GrainShape {
+  std::uint32_t id = 0;
+  double radius = 0;            // m, a disc when > 0
+  std::vector<Point> vertices;  // m, body frame about the centroid, counter-clockwise
+};
+
 struct State {
   std::uint64_t cycle = 0;
   double time = 0;
@@ -159,6 +182,14 @@ class Backend {
   virtual void remove(const std::vector<std::uint32_t>& ids) = 0;
   // The diagnostics now; hands over the bond-break events since the last call.
   virtual Status status() = 0;
+
+  // ---- coupling ---------------------------------------------------------
+  // Every live grain's shape, ascending id (registered once with the LBM).
+  virtual void shapes(std::vector<GrainShape>& out) const = 0;
+  // Hydrodynamic force (N) and torque (N m) on each grain, whole depth, in
+  // the order of the last state(); held over the following run() calls
+  // until set again. remove() clears them.
+  virtual void set_hydro(std::span<const double> fx, std::span<const double> fy, std::span<const double> torque) = 0;
 };
 
 }  // namespace bdl::dem_adapter

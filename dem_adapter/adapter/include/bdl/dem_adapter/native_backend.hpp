@@ -20,9 +20,12 @@ class NativeBackend final : public Backend {
   void state(State& out) const override;
   void remove(const std::vector<std::uint32_t>& ids) override;
   Status status() override;
+  void shapes(std::vector<GrainShape>& out) const override;
+  void set_hydro(std::span<const double> fx, std::span<const double> fy, std::span<const double> torque) override;
+
+  struct Impl;  // defined in native_backend.cpp only
 
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -4,8 +4,11 @@
 // else.
 #pragma once
 
+#include <chrono>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bdl/dem_adapter/backend.hpp"
 #include "bdl/v1/bdl.pb.h"
@@ -38,10 +41,19 @@ class Service {
   void run(const v1::DemRun& run, v1::Reply& reply);
   void state(v1::Reply& reply);
   void remove(const v1::RemoveGrains& remove, v1::Reply& reply);
+  void couple(const v1::DemCouple& couple, v1::Reply& reply);
+  // One coupling exchange: poses out, forces in, n_sub DEM steps.
+  void exchange(const Load& load);
 
   bool hello_ = false;
   std::unique_ptr<Backend> backend_;
-  State state_;  // reused between state requests
+  State state_;          // reused between state requests and exchanges
+  double dt_dem0_ = 0;   // s, of the prepared specimen
+
+  // The data plane to the lbm_server (after DemCouple). Every buffer is
+  // kept between exchanges so that a steady run allocates nothing.
+  struct Coupling;
+  std::unique_ptr<Coupling> coupling_;
 };
 
 }  // namespace bdl::dem_adapter
