@@ -12,6 +12,7 @@ add_library(bdl_orchestrator
   src/progress.cpp
   src/recording.cpp
   src/run.cpp
+  src/sedimentation.cpp
   src/signals.cpp)
 add_library(bdl::orchestrator ALIAS bdl_orchestrator)
 target_include_directories(bdl_orchestrator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -218,6 +218,9 @@ int main_cli(int argc, char** argv) {
   auto* dem_opt = run_cmd->add_option("--dem", run.dem_endpoint, "connect to this dem_adapter instead of starting one");
   (void)lbm_opt;
   (void)dem_opt;
+  double timeout_s = 60;
+  run_cmd->add_option("--timeout", timeout_s, "seconds a process may take to answer one request (default 60)")
+      ->check(CLI::Range(1.0, 86400.0));
 
   std::vector<std::string> validate_paths, validate_sets;
   auto* val_cmd = app.add_subcommand("validate", "check case files without running them");
@@ -254,7 +257,10 @@ int main_cli(int argc, char** argv) {
   }
 
   try {
-    if (*run_cmd) return run_command(run);
+    if (*run_cmd) {
+      run.request_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000));
+      return run_command(run);
+    }
     if (*val_cmd) return validate_command(validate_paths, validate_sets);
     if (*sweep_cmd) return sweep_command(sweep);
     if (*report_cmd) return report_command(report_dir);

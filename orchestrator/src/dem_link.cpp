@@ -46,6 +46,37 @@ v1::DemStatus DemLink::run(std::uint64_t cycles, const v1::DemLoad& load, double
   return reply_.dem_status();
 }
 
+v1::DemCoupled DemLink::couple(const std::string& lbm_endpoint, double dt_lb_s,
+                              std::chrono::milliseconds exchange_timeout) {
+  v1::Request req;
+  auto* c = req.mutable_couple_dem();
+  c->set_lbm_endpoint(lbm_endpoint);
+  c->set_lbm_time_step_s(dt_lb_s);
+  c->set_timeout_ms(static_cast<std::uint32_t>(exchange_timeout.count()));
+  link_.call("coupling to lbm_server", req, reply_);
+  if (!reply_.has_dem_coupled()) throw RunError("dem_adapter answered the coupling request with something else");
+  return reply_.dem_coupled();
+}
+
+v1::DemStatus DemLink::run_coupled(std::uint64_t cycles, const v1::DemLoad& load) {
+  v1::Request req;
+  auto* r = req.mutable_run_dem();
+  r->set_cycles(cycles);
+  *r->mutable_load() = load;
+  r->set_coupled(true);
+  link_.call("coupled run", req, reply_);
+  if (!reply_.has_dem_status()) throw RunError("dem_adapter answered run with something else");
+  return reply_.dem_status();
+}
+
+void DemLink::remove(const std::vector<std::uint32_t>& ids) {
+  v1::Request req;
+  auto* r = req.mutable_remove_grains();
+  r->mutable_id()->Assign(ids.begin(), ids.end());
+  link_.call("grain removal", req, reply_);
+  if (!reply_.has_ack()) throw RunError("dem_adapter answered the removal with something else");
+}
+
 void DemLink::state(v1::DemState& out) {
   v1::Request req;
   req.mutable_dem_state();

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <thread>
 
+#include "bdl/orchestrator/case.hpp"
 #include "bdl/orchestrator/peer_link.hpp"
 
 namespace bdl::orchestrator {
@@ -14,6 +15,25 @@ namespace fs = std::filesystem;
 namespace v1 = bdl::v1;
 
 Interrupted::Interrupted(int sig) : RunError("interrupted by " + signal_name(sig)), signal_(sig) {}
+
+v1::LbmConfig lbm_config_base(const Case& c) {
+  v1::LbmConfig cfg;
+  cfg.set_spacing_m(c.lbm.spacing_m);
+  cfg.set_tau(c.lbm.tau);
+  cfg.set_density_kg_m3(c.lbm.density_kg_m3);
+  cfg.set_viscosity_m2_s(c.lbm.viscosity_m2_s);
+  cfg.set_collision(c.lbm.collision == Collision::trt ? v1::COLLISION_TRT : v1::COLLISION_BGK);
+  cfg.set_weighting(c.lbm.weighting == Weighting::b2 ? v1::WEIGHTING_B2 : v1::WEIGHTING_B1);
+  switch (c.lbm.solid_operator) {
+    case SolidOperator::sc1: cfg.set_solid_operator(v1::SOLID_OPERATOR_SC1); break;
+    case SolidOperator::sc2: cfg.set_solid_operator(v1::SOLID_OPERATOR_SC2); break;
+    case SolidOperator::sc3: cfg.set_solid_operator(v1::SOLID_OPERATOR_SC3); break;
+  }
+  cfg.set_hydraulic_radius_multiplier(c.lbm.hydraulic_radius_multiplier);
+  cfg.set_depth_m(c.dem.depth_m);
+  cfg.set_threads(static_cast<std::uint32_t>(c.lbm.threads));
+  return cfg;
+}
 
 std::string last_line_of(const std::string& path) {
   std::ifstream in(path);
@@ -80,6 +100,8 @@ void LbmLink::set_pressure(const std::string& region, double pressure_pa) {
 }
 
 std::optional<std::string> LbmLink::shutdown() { return link_->shutdown(); }
+
+std::optional<std::string> LbmLink::ended() { return link_->ended(); }
 
 void LbmLink::abort() { link_->abort(); }
 

@@ -176,6 +176,12 @@ void PeerLink::abort() {
   shut_down_ = true;
 }
 
+std::optional<std::string> PeerLink::ended() {
+  if (!owns_server() || shut_down_) return std::nullopt;
+  if (auto st = child_.poll()) return name_ + " " + st->describe() + child_end_text();
+  return std::nullopt;
+}
+
 void PeerLink::remove_socket() {
   if (socket_path_.empty()) return;
   std::error_code ec;

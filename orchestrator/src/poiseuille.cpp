@@ -32,11 +32,7 @@ v1::LbmConfig poiseuille_lbm_config(const Case& c) {
   const double h = c.lbm.spacing_m;
   const double a = p.width_m;
   const double L = p.length_m;
-  v1::LbmConfig cfg;
-  cfg.set_spacing_m(h);
-  cfg.set_tau(c.lbm.tau);
-  cfg.set_density_kg_m3(c.lbm.density_kg_m3);
-  cfg.set_viscosity_m2_s(c.lbm.viscosity_m2_s);
+  v1::LbmConfig cfg = lbm_config_base(c);
   auto* d = cfg.mutable_domain();
   const bool pressure = p.drive == ChannelDrive::pressure;
   // Pressure lines sit on the first and last columns, whose centres are L
@@ -45,14 +41,6 @@ v1::LbmConfig poiseuille_lbm_config(const Case& c) {
   d->set_x_max(pressure ? L + 0.5 * h : L);
   d->set_y_min(0.0);
   d->set_y_max(a);
-  cfg.set_collision(c.lbm.collision == Collision::trt ? v1::COLLISION_TRT : v1::COLLISION_BGK);
-  cfg.set_weighting(c.lbm.weighting == Weighting::b2 ? v1::WEIGHTING_B2 : v1::WEIGHTING_B1);
-  switch (c.lbm.solid_operator) {
-    case SolidOperator::sc1: cfg.set_solid_operator(v1::SOLID_OPERATOR_SC1); break;
-    case SolidOperator::sc2: cfg.set_solid_operator(v1::SOLID_OPERATOR_SC2); break;
-    case SolidOperator::sc3: cfg.set_solid_operator(v1::SOLID_OPERATOR_SC3); break;
-  }
-  cfg.set_hydraulic_radius_multiplier(c.lbm.hydraulic_radius_multiplier);
   cfg.add_walls(v1::SIDE_Y_MIN);
   cfg.add_walls(v1::SIDE_Y_MAX);
   cfg.set_periodic_x(!pressure);
@@ -73,10 +61,8 @@ v1::LbmConfig poiseuille_lbm_config(const Case& c) {
   } else {
     cfg.mutable_body_force_n_m3()->set_x(p.pressure_difference_pa / L);
   }
-  cfg.set_depth_m(c.dem.depth_m);
   cfg.set_expected_velocity_m_s(PoiseuilleAnalytic::of(c).u_max());
   cfg.set_characteristic_length_m(a);
-  cfg.set_threads(static_cast<std::uint32_t>(c.lbm.threads));
   return cfg;
 }
 

@@ -18,6 +18,7 @@
 #include "bdl/orchestrator/poiseuille.hpp"
 #include "bdl/orchestrator/progress.hpp"
 #include "bdl/orchestrator/recording.hpp"
+#include "bdl/orchestrator/sedimentation.hpp"
 #include "bdl/orchestrator/signals.hpp"
 #include "bdl/protocol/transport.hpp"
 #include "cli_util.hpp"
@@ -44,6 +45,7 @@ std::string dem_adapter_program(const RunOptions& o) {
 }
 
 bool uses_dem_only(Kind k) { return k == Kind::biaxial || k == Kind::ucs; }
+bool is_coupled(Kind k) { return k == Kind::sedimentation; }
 
 json versions(const std::string& server_version, const std::string& dem_version) {
   json v;
@@ -65,10 +67,10 @@ int run_command(const RunOptions& o) {
   }
   Case c = std::move(*loaded.value);
   if (!o.out_dir.empty()) c.output.dir = o.out_dir;
-  if (c.kind != Kind::poiseuille && !uses_dem_only(c.kind)) {
+  if (c.kind != Kind::poiseuille && !uses_dem_only(c.kind) && !is_coupled(c.kind)) {
     return error_line("kind '" + std::string(to_string(c.kind)) + "' is not available in this version");
   }
-  if (uses_dem_only(c.kind) && c.dem.backend != DemBackend::native) {
+  if ((uses_dem_only(c.kind) || is_coupled(c.kind)) && c.dem.backend != DemBackend::native) {
     return error_line("dem.backend '" + std::string(to_string(c.dem.backend)) +
                       "' is not available in this version (dem_adapter serves the native backend only)");
   }
@@ -139,6 +141,58 @@ int run_command(const RunOptions& o) {
       return error_line(e.what());
     }
   };
+  const auto dem_options = [&] {
+    DemLinkOptions dlo;
+    dlo.endpoint = o.dem_endpoint;
+    dlo.run_dir = folder->dir();
+    dlo.request_timeout = o.request_timeout;
+    dlo.backend = std::string(to_string(c.dem.backend));
+    if (dlo.endpoint.empty()) dlo.adapter_program = dem_adapter_program(o);
+    return dlo;
+  };
+  const auto lbm_options = [&] {
+    LbmLinkOptions lo;
+    lo.endpoint = o.lbm_endpoint;
+    lo.run_dir = folder->dir();
+    lo.request_timeout = o.request_timeout;
+    if (lo.endpoint.empty()) lo.server_program = lbm_server_program(o);
+    return lo;
+  };
+  if (is_coupled(c.kind)) {
+    return guarded([&] {
+      LbmLink lbm(lbm_options());
+      server_version = lbm.peer_hello().software_version();
+      spdlog::info("lbm_server at {} ({}{})", lbm.endpoint(), server_version,
+                   lbm.owns_server() ? ", log in " + lbm.log_path() : std::string());
+      DemLink dem(dem_options());
+      dem_version = dem.peer_hello().software_version();
+      spdlog::info("dem_adapter at {} ({}{})", dem.endpoint(), dem_version,
+                   dem.owns_server() ? ", log in " + dem.log_path() : std::string());
+      try {
+        SedimentationRunOptions so;
+        so.terminal = stderr_is_terminal();
+        // dem_adapter must give up on a silent lbm_server before the
+        // orchestrator gives up on dem_adapter, so that the error names the
+        // right process.
+        so.exchange_timeout = std::max(std::chrono::milliseconds(1000), o.request_timeout / 2);
+        run_sedimentation(c, lbm, dem, *folder, summary, so);
+      } catch (const Interrupted&) {
+        throw;
+      } catch (const RunError& e) {
+        // A child that died is the cause, whatever the other one reported
+        // (dem_adapter's timeout waiting for a dead lbm_server, say).
+        for (auto why : {lbm.ended(), dem.ended()}) {
+          if (!why) continue;
+          const std::string name = why->substr(0, why->find(' '));
+          if (std::string(e.what()).rfind(name + " ", 0) == 0) throw;  // already says so
+          throw RunError(*why + ", during the run");
+        }
+        throw;
+      }
+      if (auto warning = dem.shutdown()) spdlog::warn("{}", *warning);
+      if (auto warning = lbm.shutdown()) spdlog::warn("{}", *warning);
+    });
+  }
   if (uses_dem_only(c.kind)) {
     return guarded([&] {
       DemLinkOptions dlo;

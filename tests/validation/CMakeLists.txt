@@ -22,3 +22,12 @@ target_compile_definitions(biaxial_validation_tests PRIVATE
 add_dependencies(biaxial_validation_tests orchestrator dem_adapter)
 gtest_discover_tests(biaxial_validation_tests TEST_PREFIX "validation.biaxial." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 300)
+
+add_executable(sedimentation_validation_tests sedimentation_test.cpp)
+target_link_libraries(sedimentation_validation_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(sedimentation_validation_tests PRIVATE
+  BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(sedimentation_validation_tests orchestrator lbm_server dem_adapter)
+gtest_discover_tests(sedimentation_validation_tests TEST_PREFIX "validation.sedimentation." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 300)

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "bdl/orchestrator/peer_link.hpp"
 
@@ -42,8 +43,17 @@ class DemLink {
   bdl::v1::DemStatus status() { return run(0, bdl::v1::DemLoad{}); }
   void state(bdl::v1::DemState& out);
 
+  // Connects dem_adapter to the lbm_server at `lbm_endpoint` (configured,
+  // with time step dt_lb) for the data plane; it registers every grain.
+  bdl::v1::DemCoupled couple(const std::string& lbm_endpoint, double dt_lb_s,
+                             std::chrono::milliseconds exchange_timeout);
+  // `cycles` coupled DEM cycles (rounded up to whole exchanges of n_sub).
+  bdl::v1::DemStatus run_coupled(std::uint64_t cycles, const bdl::v1::DemLoad& load);
+  void remove(const std::vector<std::uint32_t>& ids);
+
   std::optional<std::string> shutdown() { return link_.shutdown(); }
   void abort() { link_.abort(); }
+  std::optional<std::string> ended() { return link_.ended(); }
 
  private:
   static PeerLinkOptions peer_options(const DemLinkOptions& o);

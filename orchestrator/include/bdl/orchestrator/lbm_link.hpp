@@ -15,6 +15,8 @@
 
 namespace bdl::orchestrator {
 
+struct Case;
+
 // A run cannot go on; what() is one line for the user.
 class RunError : public std::runtime_error {
  public:
@@ -68,6 +70,8 @@ class LbmLink {
   std::optional<std::string> shutdown();
   // Kills the child now (SIGTERM, then SIGKILL) and removes the socket file.
   void abort();
+  // When the child has ended, how (see PeerLink::ended).
+  std::optional<std::string> ended();
 
  private:
   void call(const char* what, const bdl::v1::Request& request, bdl::v1::Reply& reply);
@@ -76,6 +80,12 @@ class LbmLink {
   std::unique_ptr<PeerLink> link_;
   bdl::v1::Reply reply_;
 };
+
+// The lbm block of a case as an LbmConfig: spacing, tau, density, viscosity,
+// collision, weighting, solid operator, hydraulic radius multiplier, depth
+// (dem.depth) and threads. The kind adds the domain, walls, regions, forces
+// and the expected velocity.
+bdl::v1::LbmConfig lbm_config_base(const Case& c);
 
 // The last non-empty line of a text file (for "see lbm_server.log" messages).
 std::string last_line_of(const std::string& path);

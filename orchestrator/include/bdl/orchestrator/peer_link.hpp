@@ -51,6 +51,8 @@ class PeerLink {
   std::optional<std::string> shutdown();
   // Kills the child now (SIGTERM, then SIGKILL) and removes the socket file.
   void abort();
+  // When the child has ended: "<name> was killed by SIGKILL (see LOG: ...)".
+  std::optional<std::string> ended();
 
  private:
   [[noreturn]] void fail(const char* what, const std::exception& e);

@@ -1,0 +1,209 @@
+// Coupled runs with the real orchestrator, lbm_server and dem_adapter as
+// three processes: the same run over ipc:// (children) and tcp://127.0.0.1
+// (servers started apart, wildcard ports read back) gives identical digits;
+// a peer killed mid-run is named within the timeout, the rows written so far
+// are kept and no process is left; a wrong endpoint and a foreign protocol
+// version each give one line. The physics is the validation suite's
+// (validation.sedimentation.*); the case here is the coarse sedimentation.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <thread>
+
+#include "bdl/orchestrator/child_process.hpp"
+#include "bdl/protocol/transport.hpp"
+#include "bdl/test/files.hpp"
+
+namespace bdl::orchestrator {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kOrchestrator = BDL_ORCHESTRATOR_EXE;
+const std::string kLbmServer = BDL_LBM_SERVER_EXE;
+const std::string kDemAdapter = BDL_DEM_ADAPTER_EXE;
+const fs::path kSource = BDL_SOURCE_DIR;
+
+using test::slurp;
+
+class TempDir : public test::TempDir {
+ public:
+  TempDir() : test::TempDir("bdl-coupled-it") {}
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The coarse sedimentation of the validation suite, shortened.
+std::string coarse_case(double duration_s) {
+  return quote((kSource / "cases/ci/sedimentation.yaml").string()) + " --set sedimentation.duration=" +
+         std::to_string(duration_s);
+}
+
+ChildProcess start_orchestrator(const fs::path& cwd, const std::string& args) {
+  SpawnOptions so;
+  so.program = "/bin/sh";
+  so.args = {"-c", "cd " + quote(cwd.string()) + " && exec " + quote(kOrchestrator) + " " + args + " >" +
+                       quote((cwd / "stdout.txt").string()) + " 2>" + quote((cwd / "stderr.txt").string())};
+  return ChildProcess::spawn(so);
+}
+
+// Processes whose command line contains `needle` (the shell of start() aside).
+std::vector<pid_t> processes_mentioning(const std::string& needle) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmd = slurp(e.path() / "cmdline");
+    if (cmd.find(needle) != std::string::npos && cmd.find("/bin/sh") == std::string::npos)
+      out.push_back(static_cast<pid_t>(std::stoi(name)));
+  }
+  return out;
+}
+
+// A server started apart on tcp://127.0.0.1:*; its endpoint read from its log.
+struct TcpServer {
+  ChildProcess process;
+  std::string endpoint;
+};
+
+TcpServer start_tcp(const std::string& program, std::vector<std::string> args, const fs::path& log) {
+  SpawnOptions so;
+  so.program = program;
+  args.push_back("--bind");
+  args.push_back("tcp://127.0.0.1:*");
+  so.args = args;
+  so.output_path = log.string();
+  TcpServer s{ChildProcess::spawn(so), ""};
+  const std::regex re("listening on (tcp://127\\.0\\.0\\.1:[0-9]+)");
+  for (int k = 0; k < 400 && s.endpoint.empty(); ++k) {
+    std::smatch m;
+    const std::string text = slurp(log);
+    if (std::regex_search(text, m, re)) s.endpoint = m[1];
+    else std::this_thread::sleep_for(10ms);
+  }
+  return s;
+}
+
+nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
+
+std::size_t rows(const fs::path& csv) {
+  const std::string t = slurp(csv);
+  return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
+}
+
+TEST(Coupled, IpcAndTcpGiveIdenticalTrajectories) {
+  TempDir tmp;
+  const fs::path a = tmp.path() / "ipc", b = tmp.path() / "tcp";
+  auto ipc = start_orchestrator(tmp.path(), "run " + coarse_case(0.02) + " --out " + quote(a.string()));
+  const auto sa = ipc.wait_for(120s);
+  ASSERT_TRUE(sa && sa->success()) << slurp(tmp.path() / "stderr.txt");
+
+  auto lbm = start_tcp(kLbmServer, {}, tmp.path() / "lbm_tcp.log");
+  auto dem = start_tcp(kDemAdapter, {"--backend", "native"}, tmp.path() / "dem_tcp.log");
+  ASSERT_FALSE(lbm.endpoint.empty()) << slurp(tmp.path() / "lbm_tcp.log");
+  ASSERT_FALSE(dem.endpoint.empty()) << slurp(tmp.path() / "dem_tcp.log");
+  auto tcp = start_orchestrator(tmp.path(), "run " + coarse_case(0.02) + " --out " + quote(b.string()) + " --lbm " +
+                                                 lbm.endpoint + " --dem " + dem.endpoint);
+  const auto sb = tcp.wait_for(120s);
+  ASSERT_TRUE(sb && sb->success()) << slurp(tmp.path() / "stderr.txt");
+  EXPECT_GT(rows(a / "trajectory.csv"), 10u);
+  EXPECT_EQ(slurp(a / "trajectory.csv"), slurp(b / "trajectory.csv"));
+  EXPECT_EQ(summary(a)["terminal_velocity"], summary(b)["terminal_velocity"]);
+  // Both external servers were told to shut down and ended by themselves.
+  const auto el = lbm.process.wait_for(10s), ed = dem.process.wait_for(10s);
+  ASSERT_TRUE(el && ed);
+  EXPECT_TRUE(el->success() && ed->success());
+}
+
+// Kills `victim` (its socket names it) once the run has written rows, then
+// expects the orchestrator to fail naming it, with rows kept and nothing left.
+void kill_mid_run(const std::string& victim, const std::string& socket) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "run";
+  auto orch = start_orchestrator(tmp.path(), "run " + coarse_case(5.0) + " --out " + quote(out.string()) +
+                                                 " --timeout 6");
+  for (int k = 0; k < 1000 && rows(out / "trajectory.csv") < 20; ++k) std::this_thread::sleep_for(10ms);
+  ASSERT_GE(rows(out / "trajectory.csv"), 20u) << slurp(tmp.path() / "stderr.txt");
+  const auto pids = processes_mentioning((out / socket).string());
+  ASSERT_EQ(pids.size(), 1u) << victim;
+  const auto killed_at = std::chrono::steady_clock::now();
+  ::kill(pids[0], SIGKILL);
+  const auto st = orch.wait_for(20s);
+  ASSERT_TRUE(st.has_value()) << "the orchestrator did not end";
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
+  EXPECT_LT(took, 6.0) << "longer than the request timeout";
+  EXPECT_EQ(st->code, 1) << st->describe();
+  const std::string err = slurp(tmp.path() / "stderr.txt");
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find(victim + " killed by signal SIGKILL"), std::string::npos) << err;
+  const auto s = summary(out);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_NE(s["error"].get<std::string>().find(victim), std::string::npos);
+  // Every row written before the kill is still there, each line complete.
+  const std::string traj = slurp(out / "trajectory.csv");
+  EXPECT_GE(rows(out / "trajectory.csv"), 20u);
+  EXPECT_EQ(traj.back(), '\n');
+  EXPECT_TRUE(processes_mentioning(out.string()).empty());
+  EXPECT_FALSE(fs::exists(out / "lbm.sock"));
+  EXPECT_FALSE(fs::exists(out / "dem.sock"));
+}
+
+TEST(Coupled, KilledLbmServerIsNamed) { kill_mid_run("lbm_server", "lbm.sock"); }
+TEST(Coupled, KilledDemAdapterIsNamed) { kill_mid_run("dem_adapter", "dem.sock"); }
+
+TEST(Coupled, AWrongEndpointGivesOneLine) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "run";
+  // Nothing listens on this socket.
+  auto orch = start_orchestrator(tmp.path(), "run " + coarse_case(0.01) + " --out " + quote(out.string()) +
+                                                 " --lbm ipc://" + (tmp.path() / "nobody.sock").string());
+  const auto st = orch.wait_for(60s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 1);
+  const std::string err = slurp(tmp.path() / "stderr.txt");
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("lbm_server did not answer Hello"), std::string::npos) << err;
+  EXPECT_NE(err.find("nobody.sock"), std::string::npos) << err;
+}
+
+TEST(Coupled, AForeignProtocolVersionGivesOneLine) {
+  TempDir tmp;
+  // A stand-in lbm_server that answers Hello with another version.
+  protocol::Context ctx;
+  protocol::Server fake(ctx, "tcp://127.0.0.1:*", {.name = "fake"});
+  std::thread t([&] {
+    fake.serve([](const v1::Request&, v1::Reply& rep) {
+      auto* h = rep.mutable_hello();
+      h->set_protocol_version(protocol::kProtocolVersion + 1);
+      h->set_role(v1::ROLE_LBM_SERVER);
+      return true;
+    });
+  });
+  const fs::path out = tmp.path() / "run";
+  auto orch = start_orchestrator(tmp.path(), "run " + coarse_case(0.01) + " --out " + quote(out.string()) +
+                                                 " --lbm " + fake.endpoint());
+  const auto st = orch.wait_for(60s);
+  fake.stop();
+  t.join();
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 1);
+  const std::string err = slurp(tmp.path() / "stderr.txt");
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("protocol version " + std::to_string(protocol::kProtocolVersion + 1)), std::string::npos)
+      << err;
+  EXPECT_TRUE(processes_mentioning(out.string()).empty());
+}
+
+}  // namespace
+}  // namespace bdl::orchestrator
