@@ -8,6 +8,7 @@ add_library(bdl_orchestrator
   src/dem_link.cpp
   src/lbm_link.cpp
   src/peer_link.cpp
+  src/permeability.cpp
   src/poiseuille.cpp
   src/progress.cpp
   src/recording.cpp

@@ -610,6 +610,11 @@ const Schema& schema() {
            "driving pressure gradient")
         .gt(0).required(bit(Kind::permeability));
     t.leaf("permeability.axis", BDL_ACC(permeability->axis), "", "flow direction");
+    t.leaf("permeability.tolerance", BDL_ACC(permeability->tolerance), "",
+           "steady state: relative change of the mean velocity per check below this").gt(0).lt(1);
+    t.leaf("permeability.check_every", BDL_ACC(permeability->check_every), "", "LBM steps between checks").ge(1);
+    t.leaf("permeability.max_steps", BDL_ACC(permeability->max_steps), "", "give up after this many LBM steps")
+        .ge(1);
     return t;
   }();
   return s;
@@ -1092,6 +1097,16 @@ class Loader {
           !(s.start_m[0] > 0 && s.start_m[0] < s.container_m[0] && s.start_m[1] > 0 &&
             s.start_m[1] < s.container_m[1])) {
         fail("sedimentation.start", "must lie inside the container");
+      }
+    }
+    if (kind == Kind::permeability) {
+      if (d.particles.layout) {
+        if (good({"dem.particles.diameter"}) && d.particles.diameter.min_m != d.particles.diameter.max_m) {
+          fail("dem.particles.diameter", "min and max must be equal for a regular array (dem.particles.layout)");
+        }
+      } else if (!d.specimen.width_m || !d.specimen.height_m) {
+        fail("dem.specimen", "kind permeability needs either dem.particles.layout (a regular array) or "
+                             "dem.specimen.width and height (a prepared specimen)");
       }
     }
     if (kind == Kind::poiseuille && c.poiseuille &&

@@ -15,6 +15,7 @@
 #include "bdl/orchestrator/commands.hpp"
 #include "bdl/orchestrator/dem_link.hpp"
 #include "bdl/orchestrator/lbm_link.hpp"
+#include "bdl/orchestrator/permeability.hpp"
 #include "bdl/orchestrator/poiseuille.hpp"
 #include "bdl/orchestrator/progress.hpp"
 #include "bdl/orchestrator/recording.hpp"
@@ -45,7 +46,7 @@ std::string dem_adapter_program(const RunOptions& o) {
 }
 
 bool uses_dem_only(Kind k) { return k == Kind::biaxial || k == Kind::ucs; }
-bool is_coupled(Kind k) { return k == Kind::sedimentation; }
+bool is_coupled(Kind k) { return k == Kind::sedimentation || k == Kind::permeability; }
 
 json versions(const std::string& server_version, const std::string& dem_version) {
   json v;
@@ -169,13 +170,24 @@ int run_command(const RunOptions& o) {
       spdlog::info("dem_adapter at {} ({}{})", dem.endpoint(), dem_version,
                    dem.owns_server() ? ", log in " + dem.log_path() : std::string());
       try {
-        SedimentationRunOptions so;
-        so.terminal = stderr_is_terminal();
         // dem_adapter must give up on a silent lbm_server before the
         // orchestrator gives up on dem_adapter, so that the error names the
         // right process.
-        so.exchange_timeout = std::max(std::chrono::milliseconds(1000), o.request_timeout / 2);
-        run_sedimentation(c, lbm, dem, *folder, summary, so);
+        const auto exchange_timeout = std::max(std::chrono::milliseconds(1000), o.request_timeout / 2);
+        if (c.kind == Kind::sedimentation) {
+          SedimentationRunOptions so;
+          so.terminal = stderr_is_terminal();
+          so.exchange_timeout = exchange_timeout;
+          run_sedimentation(c, lbm, dem, *folder, summary, so);
+        } else {
+          PermeabilityRunOptions po;
+          po.terminal = stderr_is_terminal();
+          po.exchange_timeout = exchange_timeout;
+          po.tolerance = c.permeability->tolerance;
+          po.check_every = static_cast<std::uint64_t>(c.permeability->check_every);
+          po.max_steps = static_cast<std::uint64_t>(c.permeability->max_steps);
+          run_permeability(c, lbm, dem, *folder, summary, po);
+        }
       } catch (const Interrupted&) {
         throw;
       } catch (const RunError& e) {

@@ -31,3 +31,12 @@ target_compile_definitions(sedimentation_validation_tests PRIVATE
 add_dependencies(sedimentation_validation_tests orchestrator lbm_server dem_adapter)
 gtest_discover_tests(sedimentation_validation_tests TEST_PREFIX "validation.sedimentation." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 300)
+
+add_executable(permeability_validation_tests permeability_test.cpp)
+target_link_libraries(permeability_validation_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(permeability_validation_tests PRIVATE
+  BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(permeability_validation_tests orchestrator lbm_server dem_adapter)
+gtest_discover_tests(permeability_validation_tests TEST_PREFIX "validation.permeability." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 300)

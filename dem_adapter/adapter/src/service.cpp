@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -302,7 +303,7 @@ void Service::run(const v1::DemRun& wire, v1::Reply& reply) {
     if (!coupling_) throw RequestError(Error::CODE_BAD_STATE, "dem_adapter: a coupled run needs DemCouple first");
     const std::uint64_t n = coupling_->n_sub;
     const std::uint64_t exchanges = (wire.cycles() + n - 1) / n;
-    for (std::uint64_t e = 0; e < exchanges; ++e) exchange(load);
+    for (std::uint64_t e = 0; e < exchanges; ++e) exchange(load, wire.frozen());
   } else {
     guarded([&] {
       backend_->run(wire.cycles(), load, wire.time_step_s());
@@ -406,7 +407,7 @@ void Service::couple(const v1::DemCouple& wire, v1::Reply& reply) {
   coupling_ = std::move(c);
 }
 
-void Service::exchange(const Load& load) {
+void Service::exchange(const Load& load, bool frozen) {
   Coupling& c = *coupling_;
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
@@ -423,6 +424,11 @@ void Service::exchange(const Load& load) {
   b->mutable_vx()->Assign(state_.vx.begin(), state_.vx.end());
   b->mutable_vy()->Assign(state_.vy.begin(), state_.vy.end());
   b->mutable_omega()->Assign(state_.omega.begin(), state_.omega.end());
+  if (frozen) {
+    std::fill(b->mutable_vx()->begin(), b->mutable_vx()->end(), 0.0);
+    std::fill(b->mutable_vy()->begin(), b->mutable_vy()->end(), 0.0);
+    std::fill(b->mutable_omega()->begin(), b->mutable_omega()->end(), 0.0);
+  }
   const v1::Reply* rep = nullptr;
   try {
     rep = &c.client->exchange(c.request);
@@ -446,10 +452,12 @@ void Service::exchange(const Load& load) {
   c.lbm_step = f.step();
   const double compute = f.compute_s();
   const auto t1 = clock::now();
-  guarded([&] {
-    backend_->run(c.n_sub, load, c.dt_dem);
-    return 0;
-  });
+  if (!frozen) {
+    guarded([&] {
+      backend_->run(c.n_sub, load, c.dt_dem);
+      return 0;
+    });
+  }
   const auto t2 = clock::now();
   ++c.exchanges;
   c.lbm_wall += compute;

@@ -192,6 +192,9 @@ struct UcsParams {
 struct PermeabilityParams {
   std::optional<double> pressure_gradient_pa_m;  // required
   Axis axis = Axis::x;
+  double tolerance = 1e-5;            // extension: relative change of q per check that counts as steady
+  std::int64_t check_every = 500;     // extension: LBM steps between checks
+  std::int64_t max_steps = 200000;    // extension
   bool operator==(const PermeabilityParams&) const = default;
 };
 

@@ -48,7 +48,8 @@ class DemLink {
   bdl::v1::DemCoupled couple(const std::string& lbm_endpoint, double dt_lb_s,
                              std::chrono::milliseconds exchange_timeout);
   // `cycles` coupled DEM cycles (rounded up to whole exchanges of n_sub).
-  bdl::v1::DemStatus run_coupled(std::uint64_t cycles, const bdl::v1::DemLoad& load);
+  // frozen: the grains hold still (DemRun.frozen).
+  bdl::v1::DemStatus run_coupled(std::uint64_t cycles, const bdl::v1::DemLoad& load, bool frozen = false);
   void remove(const std::vector<std::uint32_t>& ids);
 
   std::optional<std::string> shutdown() { return link_.shutdown(); }

@@ -42,8 +42,9 @@ class Service {
   void state(v1::Reply& reply);
   void remove(const v1::RemoveGrains& remove, v1::Reply& reply);
   void couple(const v1::DemCouple& couple, v1::Reply& reply);
-  // One coupling exchange: poses out, forces in, n_sub DEM steps.
-  void exchange(const Load& load);
+  // One coupling exchange: poses out, forces in, n_sub DEM steps (none
+  // and zero velocities when frozen).
+  void exchange(const Load& load, bool frozen);
 
   bool hello_ = false;
   std::unique_ptr<Backend> backend_;
