@@ -42,3 +42,9 @@ if(BDL_BUILD_PALABOS_BENCH)
     message(STATUS "bench: Palabos headers, library or MPI not found, palabos_bench skipped")
   endif()
 endif()
+
+# coupled_bench: the split of a coupled exchange (LBM, DEM, messaging) at the
+# TWHC problem size over ipc:// and tcp://, with the real processes.
+add_executable(coupled_bench coupled_bench.cpp)
+target_link_libraries(coupled_bench PRIVATE bdl::orchestrator CLI11::CLI11 nlohmann_json::nlohmann_json bdl::warnings)
+add_dependencies(coupled_bench lbm_server dem_adapter)
