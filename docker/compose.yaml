@@ -1,5 +1,5 @@
 # One service per process (DESIGN.md section 2) plus a test profile.
-#   docker-compose -f docker/compose.yaml up orchestrator      # runs the CI Poiseuille case
+#   docker-compose -f docker/compose.yaml up orchestrator      # the CI sedimentation case, coupled over tcp
 #   docker-compose -f docker/compose.yaml run --rm test        # the test suite in the image
 # Results land in results/ at the repository root.
 
@@ -24,13 +24,13 @@ services:
     command:
       - orchestrator
       - run
-      - /opt/bdl/cases/ci/poiseuille.yaml
+      - /opt/bdl/cases/ci/sedimentation.yaml
       - --lbm
       - tcp://lbm:5555
       - --dem
       - tcp://dem:5556
       - --out
-      - /results/poiseuille
+      - /results/ci_sedimentation
     depends_on: [lbm, dem]
     volumes:
       - ../results:/results
