@@ -120,6 +120,10 @@ namespace {
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
 }
+// For the checks on every exchange: a literal becomes a string only on failure.
+void require(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(what);
+}
 
 }  // namespace
 
@@ -582,7 +586,8 @@ void Solver::step(const ParticleView& particles, const ForceView& out) {
     const bool finite = std::isfinite(particles.x[k]) && std::isfinite(particles.y[k]) &&
                         std::isfinite(particles.angle[k]) && std::isfinite(particles.vx[k]) &&
                         std::isfinite(particles.vy[k]) && std::isfinite(particles.omega[k]);
-    require(finite, "lbm: particle " + std::to_string(particles.id[k]) + " has a non-finite pose or velocity");
+    // The message is built only on failure: this loop runs every exchange.
+    if (!finite) require(false, "lbm: particle " + std::to_string(particles.id[k]) + " has a non-finite pose or velocity");
   }
   impl_->map_particles(particles);
   impl_->mapped = impl_->touched_count > 0;

@@ -427,7 +427,6 @@ void NativeBackend::run(std::uint64_t cycles, const Load& load, double time_step
     }
     w.step(dt);
   }
-  if (m.kind == SpecimenKind::ring) m.ring->detect(w);  // the area follows the grains
 }
 
 void NativeBackend::state(State& out) const {
@@ -513,6 +512,9 @@ Status NativeBackend::status() {
   s.cycle = w.cycle();
   s.time = w.time();
   s.kinetic_energy = w.kinetic_energy();
+  // The area follows the grains: the boundary is found again for it here,
+  // once per report, rather than after every (coupled: every exchange's) run.
+  if (m.kind == SpecimenKind::ring) m.ring->detect(w);
   s.area = m.area();
   if (s.area > 0) {
     const dem::Stress st = w.stress(s.area);

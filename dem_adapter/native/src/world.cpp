@@ -92,6 +92,10 @@ struct World::Impl {
   std::vector<History> hist;
   std::vector<WallContact> wcontacts;
   std::vector<History> whist;
+  // The next step's history and wall records are built here and swapped in,
+  // so that a step reuses the previous one's storage instead of allocating.
+  std::vector<History> hist_next, whist_next;
+  std::vector<WallContact> wrecs_next;
   std::vector<BondBreak> events;
   std::size_t broken_tensile = 0, broken_shear = 0;
 
@@ -411,7 +415,8 @@ struct World::Impl {
 
     // Serial, in candidate order: forces, new contact list, events.
     contacts.clear();
-    std::vector<History> next;
+    std::vector<History>& next = hist_next;
+    next.clear();
     next.reserve(cand.size());
     for (std::size_t k = 0; k < cand.size(); ++k) {
       const Result& r = results[k];
@@ -436,8 +441,10 @@ struct World::Impl {
   // ---- walls ----------------------------------------------------------------
   void wall_contacts(double dt) {
     const MaterialParams& m = params.material;
-    std::vector<History> next;
-    std::vector<WallContact> recs;
+    std::vector<History>& next = whist_next;
+    std::vector<WallContact>& recs = wrecs_next;
+    next.clear();
+    recs.clear();
     std::size_t q = 0;
     ClipScratch& s = scratch[0].s;
     for (std::size_t w = 0; w < walls.size(); ++w) {
