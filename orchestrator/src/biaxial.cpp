@@ -49,6 +49,35 @@ PeakInfo find_peak(const std::vector<StressStrainRow>& rows, double drop) {
   return p;
 }
 
+double post_peak_drop(const std::vector<StressStrainRow>& rows, std::size_t peak_index, double window) {
+  if (rows.empty()) throw std::invalid_argument("post_peak_drop: no stress-strain rows");
+  if (peak_index >= rows.size()) throw std::invalid_argument("post_peak_drop: the peak index is past the curve");
+  const double q_peak = rows[peak_index].deviatoric_stress;
+  if (!(q_peak > 0)) return 0.0;
+  const double until = rows[peak_index].axial_strain + window;
+  double q_min = q_peak;
+  for (std::size_t k = peak_index + 1; k < rows.size() && rows[k].axial_strain <= until + 1e-12; ++k) {
+    q_min = std::min(q_min, rows[k].deviatoric_stress);
+  }
+  return (q_peak - q_min) / q_peak;
+}
+
+double residual_deviatoric_stress(const std::vector<StressStrainRow>& rows, double fraction) {
+  if (rows.empty()) throw std::invalid_argument("residual_deviatoric_stress: no stress-strain rows");
+  if (!(fraction > 0 && fraction <= 1)) throw std::invalid_argument("residual_deviatoric_stress: fraction not in (0, 1]");
+  const double first = rows.front().axial_strain, last = rows.back().axial_strain;
+  const double from = last - fraction * (last - first);
+  double sum = 0;
+  std::size_t n = 0;
+  for (const auto& r : rows) {
+    if (r.axial_strain >= from - 1e-12) {
+      sum += r.deviatoric_stress;
+      ++n;
+    }
+  }
+  return sum / static_cast<double>(n);  // n >= 1: the last row always counts
+}
+
 namespace {
 
 // Platens and side walls are smooth: with the grains' friction the side
@@ -141,6 +170,12 @@ namespace {
 // per 500 cycles (twice in a row).
 constexpr double kSettleAreaChange = 1e-5;
 
+// The summary's brittleness and residual strength (docs/validation.md):
+// the fall within 2 % axial strain after the peak, the mean over the last
+// 10 % of the axial strain range.
+constexpr double kPostPeakWindow = 0.02;
+constexpr double kResidualFraction = 0.10;
+
 std::string fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -168,6 +203,12 @@ void run_biaxial(const Case& c, DemLink& dem, const RunFolder& folder, json& sum
   const double max_strain =
       ucs ? c.ucs.value().max_axial_strain.value() : c.biaxial.value().max_axial_strain.value();
   const double side_stress = ucs ? 0.0 : c.biaxial.value().confining_stress_pa;
+
+  // What the report and the trend tests group runs by.
+  summary["confining_stress"] = side_stress;
+  summary["bond_tensile_strength"] = c.dem.bond ? json(c.dem.bond->tensile_strength_n) : json(nullptr);
+  summary["bond_shear_strength"] = c.dem.bond ? json(c.dem.bond->shear_strength_n) : json(nullptr);
+  summary["max_axial_strain"] = max_strain;
 
   const v1::DemConfigured conf = dem.configure(dem_config_of(c));
   const double dt = conf.dt_dem0_s();
@@ -350,8 +391,14 @@ void run_biaxial(const Case& c, DemLink& dem, const RunFolder& folder, json& sum
   summary["axial_strain_at_peak"] = peak.axial_strain;
   if (ucs) summary["ucs"] = peak.max_axial_stress;
   summary["peak_before_max_strain"] = peak.softened;
+  summary["post_peak_drop"] = post_peak_drop(rows, peak.index, kPostPeakWindow);
+  summary["residual_deviatoric_stress"] = residual_deviatoric_stress(rows, kResidualFraction);
   summary["final_deviatoric_stress"] = rows.back().deviatoric_stress;
   summary["final_volumetric_strain"] = rows.back().volumetric_strain;
+  summary["max_volumetric_strain"] =
+      std::max_element(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+        return a.volumetric_strain < b.volumetric_strain;
+      })->volumetric_strain;
   summary["bonds_intact"] = st.bonds_intact();
   summary["bonds_broken_tensile"] = st.bonds_broken_tensile();
   summary["bonds_broken_shear"] = st.bonds_broken_shear();
@@ -359,11 +406,13 @@ void run_biaxial(const Case& c, DemLink& dem, const RunFolder& folder, json& sum
       "compression positive: axial_strain = (H1 - H) / H1 from the platen motion, volumetric_strain = (A1 - A) / A1 "
       "of the wall box (dilation negative), deviatoric_stress = syy - sxx of the averaged contact stress; "
       "1 = start of compression";
-  spdlog::info("peak q = {:.1f} kPa at axial strain {:.4f}{}{}; {} bonds broken ({} tensile, {} shear)",
+  spdlog::info("peak q = {:.1f} kPa at axial strain {:.4f}{}{}; post-peak drop {:.3f}, residual q {:.1f} kPa, final "
+               "volumetric strain {:.4f}; {} bonds broken ({} tensile, {} shear)",
                1e-3 * peak.deviatoric_stress, peak.axial_strain,
                peak.softened ? " (softening after it)" : " (no softening before the end)",
                ucs ? ", UCS = " + fixed(1e-3 * peak.max_axial_stress, 1) + " kPa" : std::string(),
-               st.bonds_broken_tensile() + st.bonds_broken_shear(), st.bonds_broken_tensile(),
+               summary["post_peak_drop"].get<double>(), 1e-3 * summary["residual_deviatoric_stress"].get<double>(),
+               rows.back().volumetric_strain, st.bonds_broken_tensile() + st.bonds_broken_shear(), st.bonds_broken_tensile(),
                st.bonds_broken_shear());
   (void)breaks_written;
 }

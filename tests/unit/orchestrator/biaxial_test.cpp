@@ -63,6 +63,53 @@ TEST(BiaxialPeak, EqualMaximaGiveTheFirstAndEmptyThrows) {
   EXPECT_THROW(find_peak({}), std::invalid_argument);
 }
 
+// Rows `step` of axial strain apart.
+std::vector<StressStrainRow> curve_at(double step, const std::vector<double>& q) {
+  std::vector<StressStrainRow> rows;
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    rows.push_back({step * static_cast<double>(k), q[k], 0.0, q[k]});
+  }
+  return rows;
+}
+
+TEST(BiaxialPostPeak, TheDropIsTheFallToTheLowestStressWithinTheWindowAfterThePeak) {
+  // Peak 100 kPa at 1 %, lowest 60 kPa at 2.5 % (within 2 % of the peak);
+  // the 40 kPa at 3.5 % lies past the window and does not count.
+  const auto rows = curve_at(0.005, {0, 50e3, 100e3, 80e3, 70e3, 60e3, 65e3, 40e3});
+  const auto p = find_peak(rows);
+  ASSERT_EQ(p.index, 2u);
+  EXPECT_NEAR(post_peak_drop(rows, p.index, 0.02), 0.4, 1e-12);
+  // A window reaching the end takes the 40 kPa.
+  EXPECT_NEAR(post_peak_drop(rows, p.index, 0.03), 0.6, 1e-12);
+  // The window's edge row (2.5 %, exactly 2 % past the peak at 0.5 %) counts,
+  // the next one (3 %) does not.
+  EXPECT_NEAR(post_peak_drop(curve_at(0.005, {0, 100e3, 90e3, 90e3, 90e3, 50e3, 10e3}), 1, 0.02), 0.5, 1e-12);
+}
+
+TEST(BiaxialPostPeak, NoDropForACurveStillRisingOrWithoutAPositivePeak) {
+  EXPECT_DOUBLE_EQ(post_peak_drop(curve_at(0.005, {0, 10e3, 20e3}), 2), 0.0);
+  EXPECT_DOUBLE_EQ(post_peak_drop(curve_at(0.005, {0, 20e3, 20e3}), 1), 0.0);
+  EXPECT_DOUBLE_EQ(post_peak_drop(curve_at(0.005, {-5e3, -10e3}), 0), 0.0);
+  EXPECT_THROW(post_peak_drop({}, 0), std::invalid_argument);
+  EXPECT_THROW(post_peak_drop(curve_at(0.005, {0, 1}), 2), std::invalid_argument);
+}
+
+TEST(BiaxialResidual, TheMeanOverTheLastTenthOfTheAxialStrainRange) {
+  // 21 rows from 0 to 10 %: the last 10 % of the range (9 % to 10 %) holds
+  // the last three rows, 9, 9.5 and 10 %.
+  std::vector<double> q(21, 100e3);
+  q[18] = 30e3;
+  q[19] = 40e3;
+  q[20] = 50e3;
+  EXPECT_NEAR(residual_deviatoric_stress(curve_at(0.005, q), 0.1), 40e3, 1e-9);
+  // The whole range is the mean of all rows; one row is itself.
+  EXPECT_NEAR(residual_deviatoric_stress(curve_at(0.005, {10e3, 20e3, 60e3}), 1.0), 30e3, 1e-9);
+  EXPECT_DOUBLE_EQ(residual_deviatoric_stress(curve_at(0.005, {7e3}), 0.1), 7e3);
+  EXPECT_THROW(residual_deviatoric_stress({}, 0.1), std::invalid_argument);
+  EXPECT_THROW(residual_deviatoric_stress(curve_at(0.005, {1, 2}), 0.0), std::invalid_argument);
+  EXPECT_THROW(residual_deviatoric_stress(curve_at(0.005, {1, 2}), 1.5), std::invalid_argument);
+}
+
 TEST(BiaxialLoads, ConfinementServosAllFourWallsAndCompressionMovesThePlatens) {
   const auto c = confinement_load(50e3);
   EXPECT_EQ(c.kind(), v1::DemLoad::KIND_WALLS);

@@ -59,6 +59,18 @@ struct PeakInfo {
 // Throws std::invalid_argument for an empty curve.
 PeakInfo find_peak(const std::vector<StressStrainRow>& rows, double drop = 0.05);
 
+// The brittleness of a curve: (q_peak - q_min) / q_peak, q_min the smallest
+// deviatoric stress after the peak (row `peak_index`) within `window` of
+// axial strain past it (to the end of the curve if that comes first). 0 when
+// the peak is the last row or q_peak <= 0. Throws std::invalid_argument for
+// an empty curve or a peak_index out of range.
+double post_peak_drop(const std::vector<StressStrainRow>& rows, std::size_t peak_index, double window = 0.02);
+
+// The mean deviatoric stress of the rows in the last `fraction` of the
+// curve's axial strain range (first to last row), the residual strength.
+// Throws std::invalid_argument for an empty curve or fraction outside (0, 1].
+double residual_deviatoric_stress(const std::vector<StressStrainRow>& rows, double fraction = 0.1);
+
 // The four walls (left, right, bottom, top) of a stage.
 // Confinement: all servo at `side_stress_pa` (the platens too).
 // Compression: sides servo at `side_stress_pa`, platens at `platen_velocity_m_s` towards the grains.
