@@ -1,13 +1,26 @@
 #!/usr/bin/python3
-"""Plots the results of one finished bdl run (called by `orchestrator report DIR`).
+"""Plots the results of finished bdl runs (called by `orchestrator report DIR`).
 
     tools/plot_report.py DIR
 
-Reads DIR/summary.json, picks the plots for its "kind" and writes PNG files into
-DIR, one path per line on standard output. The CSV columns are those of
-DESIGN.md section 6. A kind's optional files that are missing are skipped with a
-note on standard error; a missing DIR, summary.json or required file is an error
-(one line on standard error, exit status 1).
+One run: DIR holds summary.json. Reads it, picks the plots for its "kind" and
+writes PNG files into DIR, one path per line on standard output.
+
+Several runs: DIR holds no summary.json but subfolders that do (e.g. the
+parent of the run folders of `orchestrator sweep cases/biaxial/*.yaml`). The
+biaxial and ucs runs among them are drawn together in the layout of the
+study's Fig. 9: one row per confining stress, deviatoric stress (left) and
+volumetric strain (right) against axial strain, one curve per bond strength.
+Writes DIR/stress_strain_comparison.png and DIR/stress_strain_comparison.csv
+(one row per run: the summary's peak, post-peak drop, residual and final
+volumetric strain). The confining stress and bond strength come from each
+run's summary.json (`confining_stress`, `bond_tensile_strength`) or, for runs
+written before those keys, from its case.yaml.
+
+The CSV columns are those of DESIGN.md section 6. A kind's optional files that
+are missing are skipped with a note on standard error; a missing DIR,
+summary.json or required file is an error (one line on standard error, exit
+status 1).
 
 To add a plot: write a function `plot_x(run: Run) -> list[Path]` and list it
 under its kind in PLOTTERS.
@@ -281,6 +294,151 @@ def plot_timeseries(run: Run) -> list[Path]:
     return [save(fig, run.dir / "timeseries.png")]
 
 
+# --------------------------------------------------------------------------- several runs
+
+
+def load_summary(path: Path) -> dict:
+    try:
+        summary = json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise ReportError(f"{path}:{e.lineno}: invalid JSON: {e.msg}") from None
+    if not isinstance(summary, dict):
+        raise ReportError(f"{path}: expected a JSON object")
+    return summary
+
+
+def number(x) -> float | None:
+    return float(x) if isinstance(x, (int, float)) and not isinstance(x, bool) else None
+
+
+def case_of(run_dir: Path) -> dict:
+    """The run's case.yaml as a dict ({} if absent or unreadable)."""
+    path = run_dir / "case.yaml"
+    if not path.is_file():
+        return {}
+    try:
+        import yaml  # only needed for runs whose summary.json predates the keys
+    except ImportError:
+        return {}
+    try:
+        c = yaml.safe_load(path.read_text())
+    except yaml.YAMLError:
+        note(f"{path}: not valid YAML, ignored")
+        return {}
+    return c if isinstance(c, dict) else {}
+
+
+def test_parameters(run: Run) -> tuple[float, float | None]:
+    """(confining stress in Pa, bond tensile strength in N or None if unbonded)."""
+    s = run.summary
+    sigma3 = number(s.get("confining_stress"))
+    has_bond_key = "bond_tensile_strength" in s
+    bond = number(s.get("bond_tensile_strength"))
+    if sigma3 is None or not has_bond_key:
+        c = case_of(run.dir)
+        if sigma3 is None:
+            if s.get("kind") == "ucs":
+                sigma3 = 0.0
+            else:
+                b = c.get("biaxial")
+                sigma3 = number(b.get("confining_stress")) if isinstance(b, dict) else None
+                if sigma3 is None:
+                    raise ReportError(f"{run.dir}: no confining stress in summary.json or case.yaml")
+        if not has_bond_key:
+            d = c.get("dem")
+            b = d.get("bond") if isinstance(d, dict) else None
+            bond = number(b.get("tensile_strength")) if isinstance(b, dict) else None
+    return sigma3, bond
+
+
+def bond_label(bond: float | None) -> str:
+    return "unbonded" if bond is None else f"bonds {bond:g} N"
+
+
+def confinement_label(sigma3: float) -> str:
+    return "unconfined (UCS)" if sigma3 == 0 else f"confining stress {sigma3 / 1e3:g} kPa"
+
+
+def find_runs(parent: Path) -> list[Run]:
+    runs = []
+    for sub in sorted(p for p in parent.iterdir() if p.is_dir()):
+        if (sub / "summary.json").is_file():
+            runs.append(Run(sub, load_summary(sub / "summary.json")))
+    return runs
+
+
+def plot_comparison(parent: Path, runs: list[Run]) -> list[Path]:
+    """The study's Fig. 9 layout over several biaxial / ucs runs."""
+    curves = []  # (sigma3, bond, run, data)
+    for run in runs:
+        kind = run.summary.get("kind")
+        if kind not in ("biaxial", "ucs"):
+            note(f"{run.dir}: kind {kind}, not a biaxial or ucs run, skipped")
+            continue
+        if run.summary.get("status") not in (None, "ok"):
+            note(f"{run.dir}: status {run.summary.get('status')!r}, skipped")
+            continue
+        path = run.dir / "stress_strain.csv"
+        try:
+            d = read_csv(path, ["axial_strain", "deviatoric_stress"], ["volumetric_strain"])
+        except FileNotFoundError:
+            note(f"{path}: not found, run skipped")
+            continue
+        sigma3, bond = test_parameters(run)
+        curves.append((sigma3, bond, run, d))
+    if not curves:
+        raise ReportError(f"{parent}: none of its {len(runs)} run folder(s) is a finished biaxial or ucs run")
+
+    confinements = sorted({c[0] for c in curves})
+    bonds = sorted({c[1] for c in curves}, key=lambda b: -1.0 if b is None else b)
+    colours = {b: plt.get_cmap("tab10")(i % 10) for i, b in enumerate(bonds)}
+    # Two runs with the same confinement and bond strength: tell them apart by name.
+    counts: dict[tuple, int] = {}
+    for sigma3, bond, _, _ in curves:
+        counts[(sigma3, bond)] = counts.get((sigma3, bond), 0) + 1
+
+    rows = len(confinements)
+    fig, axes = plt.subplots(rows, 2, figsize=(10.0, 3.8 * rows), squeeze=False)
+    letters = "abcdefghijklmnopqrstuvwxyz"
+    for i, sigma3 in enumerate(confinements):
+        aq, av = axes[i]
+        for s3, bond, run, d in sorted((c for c in curves if c[0] == sigma3),
+                                       key=lambda c: (-1.0 if c[1] is None else c[1], c[2].name)):
+            label = bond_label(bond) + (f" ({run.name})" if counts[(s3, bond)] > 1 else "")
+            ea = d["axial_strain"] * 100.0
+            aq.plot(ea, d["deviatoric_stress"] / 1e3, "-", color=colours[bond], label=label)
+            peak, at = number(run.summary.get("peak_deviatoric_stress")), number(run.summary.get("axial_strain_at_peak"))
+            if peak is not None and at is not None:
+                aq.plot([at * 100.0], [peak / 1e3], "v", color=colours[bond], markersize=5)
+            ev = d.get("volumetric_strain")
+            if has_data(ev):
+                av.plot(ea, ev * 100.0, "-", color=colours[bond], label=label)
+        aq.set_title(f"({letters[2 * i % 26]}) {confinement_label(sigma3)}")
+        av.set_title(f"({letters[(2 * i + 1) % 26]}) {confinement_label(sigma3)}")
+        aq.set_ylabel("deviatoric stress q (kPa)")
+        av.set_ylabel("volumetric strain (%), contraction +")
+        av.axhline(0.0, color="black", linewidth=0.6)
+        for a in (aq, av):
+            a.set_xlabel("axial strain (%)")
+            a.grid(True, alpha=0.3)
+            a.legend(loc="best", fontsize="small")
+    fig.suptitle("biaxial tests: deviatoric stress and volumetric strain against axial strain (v: peak)")
+    written = [save(fig, parent / "stress_strain_comparison.png")]
+
+    table = parent / "stress_strain_comparison.csv"
+    keys = ["peak_deviatoric_stress", "axial_strain_at_peak", "post_peak_drop", "residual_deviatoric_stress",
+            "final_volumetric_strain", "max_volumetric_strain"]
+    with table.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["run", "kind", "confining_stress", "bond_tensile_strength"] + keys)
+        for sigma3, bond, run, _ in sorted(curves, key=lambda c: (c[0], -1.0 if c[1] is None else c[1], c[2].name)):
+            vals = [run.summary.get(k) for k in keys]
+            w.writerow([run.dir.name, run.summary.get("kind"), f"{sigma3:g}", "" if bond is None else f"{bond:g}"]
+                       + ["" if number(v) is None else f"{v:.6g}" for v in vals])
+    written.append(table)
+    return written
+
+
 # --------------------------------------------------------------------------- dispatch
 
 PLOTTERS = {
@@ -303,13 +461,14 @@ def main(argv: list[str]) -> int:
             raise ReportError(f"{run_dir}: no such run folder")
         summary_path = run_dir / "summary.json"
         if not summary_path.is_file():
-            raise ReportError(f"{summary_path}: not found (is this a finished run folder?)")
-        try:
-            summary = json.loads(summary_path.read_text())
-        except json.JSONDecodeError as e:
-            raise ReportError(f"{summary_path}:{e.lineno}: invalid JSON: {e.msg}") from None
-        if not isinstance(summary, dict):
-            raise ReportError(f"{summary_path}: expected a JSON object")
+            runs = find_runs(run_dir)
+            if not runs:
+                raise ReportError(f"{run_dir}: neither a run folder (no summary.json) nor a folder of run folders "
+                                  "(no subfolder holds one)")
+            for p in plot_comparison(run_dir, runs):
+                print(p)
+            return 0
+        summary = load_summary(summary_path)
         kind = summary.get("kind")
         if kind is None:
             raise ReportError(f"{summary_path}: no \"kind\" key")

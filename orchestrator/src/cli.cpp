@@ -236,8 +236,10 @@ int main_cli(int argc, char** argv) {
       ->allow_extra_args(false);
 
   std::string report_dir;
-  auto* report_cmd = app.add_subcommand("report", "plots (PNG) from a finished run");
-  report_cmd->add_option("dir", report_dir, "run folder")->required();
+  auto* report_cmd = app.add_subcommand(
+      "report", "plots (PNG) from a finished run, or the study's Fig. 9 layout from a folder of biaxial runs");
+  report_cmd->add_option("dir", report_dir, "run folder, or a folder of biaxial/ucs run folders (one figure of all)")
+      ->required();
 
   if (argc > 1 && argv[1][0] != '-') {
     const std::string cmd = argv[1];

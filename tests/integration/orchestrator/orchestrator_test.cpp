@@ -1,13 +1,17 @@
 // The real `orchestrator` and `lbm_server` executables as separate processes:
 // a whole poiseuille run, a refused configuration, an external server, a
-// signal mid-run, and a sweep. (Physics accuracy is the validation suite's.)
+// signal mid-run, a sweep, and the report of one run and of a folder of runs.
+// (Physics accuracy is the validation suite's.)
 #include <gtest/gtest.h>
 
 #include "bdl/test/files.hpp"
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -169,6 +173,81 @@ TEST(Orchestrator, SweepRunsEachCaseInItsOwnFolder) {
   const auto bad = run(tmp.path(), "sweep " + cases + " --set lbm.tau=0.95");
   EXPECT_EQ(bad.status.code, 1);
   EXPECT_NE(bad.err.find("2 of 2 cases failed"), std::string::npos) << bad.err;
+}
+
+// A fake finished biaxial run folder: a stress-strain curve (peak `q_peak`
+// at 1.5 %, softening for the bonded ones) and its summary. `bond_in_summary`
+// false leaves the grouping keys out of summary.json (runs written before
+// them): the report then reads case.yaml.
+void fake_biaxial_run(const fs::path& dir, double sigma3, const char* bond, double q_peak, bool bond_in_summary = true) {
+  fs::create_directories(dir);
+  std::ofstream csv(dir / "stress_strain.csv");
+  csv << "axial_strain,deviatoric_stress,volumetric_strain\n";
+  const bool bonded = std::string(bond) != "null";
+  for (int k = 0; k <= 40; ++k) {
+    const double e = 0.0025 * k;
+    const double q = e <= 0.015 ? q_peak * e / 0.015 : q_peak * (bonded ? 0.6 + 0.4 * std::exp(-(e - 0.015) / 0.01) : 1.0);
+    csv << e << ',' << q << ',' << 0.1 * e - 2.0 * e * e << '\n';
+  }
+  nlohmann::json s = {{"kind", "biaxial"}, {"name", dir.filename().string()}, {"status", "ok"},
+                      {"peak_deviatoric_stress", q_peak}, {"axial_strain_at_peak", 0.015}};
+  if (bond_in_summary) {
+    s["confining_stress"] = sigma3;
+    s["bond_tensile_strength"] = bonded ? nlohmann::json(std::stod(bond)) : nlohmann::json(nullptr);
+  }
+  std::ofstream(dir / "summary.json") << s.dump(2);
+  std::ofstream(dir / "case.yaml") << "name: " << dir.filename().string() << "\nkind: biaxial\ndem:\n  bond: "
+                                   << (bonded ? std::string("{tensile_strength: ") + bond + ", shear_strength: " + bond + "}"
+                                              : std::string("null"))
+                                   << "\nbiaxial: {confining_stress: " << sigma3 << "}\n";
+}
+
+bool python_with_matplotlib() {
+  return std::system("/usr/bin/python3 -c 'import matplotlib, numpy' >/dev/null 2>&1") == 0;
+}
+
+TEST(Orchestrator, ReportDrawsTheStudysFig9LayoutFromAFolderOfRuns) {
+  if (!python_with_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 with matplotlib and numpy is not installed";
+  TempDir tmp;
+  const fs::path study = tmp.path() / "study";
+  fake_biaxial_run(study / "U_50kPa", 50e3, "null", 100e3);
+  fake_biaxial_run(study / "B5000_50kPa", 50e3, "5000", 480e3);
+  fake_biaxial_run(study / "B500_100kPa", 100e3, "500", 190e3, false);  // grouped by its case.yaml
+  fs::create_directories(study / "not_a_run");
+  const auto r = run(tmp.path(), "report " + quote(study.string()));
+  ASSERT_TRUE(r.status.success()) << r.err << r.out;
+  const fs::path png = study / "stress_strain_comparison.png";
+  EXPECT_NE(r.out.find(png.string()), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::is_regular_file(png));
+  EXPECT_GT(fs::file_size(png), 10000u);
+  EXPECT_EQ(slurp(png).substr(1, 3), "PNG");
+  // The table: one row per run, the case.yaml run with its confinement and bond.
+  const std::string table = slurp(study / "stress_strain_comparison.csv");
+  EXPECT_NE(table.find("B500_100kPa,biaxial,100000,500,190000"), std::string::npos) << table;
+  EXPECT_NE(table.find("U_50kPa,biaxial,50000,,100000"), std::string::npos) << table;
+  // No per-run plots in multi-run mode; the single-run report is unchanged.
+  EXPECT_FALSE(fs::exists(study / "U_50kPa" / "stress_strain.png"));
+  const auto one = run(tmp.path(), "report " + quote((study / "U_50kPa").string()));
+  ASSERT_TRUE(one.status.success()) << one.err;
+  EXPECT_EQ(one.out, (study / "U_50kPa" / "stress_strain.png").string() + "\n");
+  EXPECT_FALSE(fs::exists(study / "U_50kPa" / "stress_strain_comparison.png"));
+}
+
+TEST(Orchestrator, ReportOfAFolderWithoutRunsFailsWithOneLine) {
+  if (!python_with_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 with matplotlib and numpy is not installed";
+  TempDir tmp;
+  const fs::path empty = tmp.path() / "empty";
+  fs::create_directories(empty / "sub");
+  std::ofstream(empty / "sub" / "notes.txt") << "no run here\n";
+  const auto r = run(tmp.path(), "report " + quote(empty.string()));
+  EXPECT_EQ(r.status.code, 1);
+  EXPECT_EQ(r.err, "plot_report: " + empty.string() +
+                       ": neither a run folder (no summary.json) nor a folder of run folders (no subfolder holds "
+                       "one)\n");
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  const auto missing = run(tmp.path(), "report " + quote((tmp.path() / "nowhere").string()));
+  EXPECT_EQ(missing.status.code, 1);
+  EXPECT_EQ(std::count(missing.err.begin(), missing.err.end(), '\n'), 1) << missing.err;
 }
 
 TEST(Orchestrator, CommandLineErrors) {
