@@ -1,20 +1,35 @@
 // Biaxial and unconfined compression through the whole system:
 // orchestrator -> dem_adapter, on the reduced cases cases/ci/biaxial.yaml and
 // cases/ci/ucs.yaml (250 octagons of 2.14-3.56 mm, the study's Table 2
-// material, 50 kPa confinement).
+// material, 50 kPa confinement; one run at 100 kPa).
 //
 // Reference: the study's section 3.2 and Fig. 9 (Energies 2021, BDL2D):
 // bonded models are stronger and more brittle than unbonded ones, more so
-// as the bond strength grows, and the curves converge at high strain. The
-// trends checked here, not its values (2000 grains there, 250 here):
-//  * the peak deviatoric stress rises with the bond strength (500 N -> 5000 N,
-//    the B2 and B3 models) and the 5000 N peak is well above the unbonded one;
-//  * every run reaches its peak before max_axial_strain and softens after it
-//    (a fall of at least 5 % of the peak);
+// as the bond strength grows, less so as the confinement grows, and the
+// curves converge at high strain. The first two trends are checked here, not
+// the study's values (2000 grains there, 250 here):
+//  * the peak deviatoric stress rises with the bond strength: unbonded <
+//    500 N < 5000 N at 50 kPa, and the 5000 N peak is well above the others
+//    (a factor 1.5; measured about 5.5 over 500 N and 7 over unbonded);
+//  * every bonded run reaches its peak before max_axial_strain and softens
+//    after it (a fall of at least 5 % of the peak);
+//  * brittleness (summary.json post_peak_drop: the fall within 2 % axial
+//    strain after the peak over the peak) grows with the bond strength, 5000 N
+//    above 500 N and above unbonded at 50 kPa, and shrinks with the
+//    confinement, 5000 N at 100 kPa below 5000 N at 50 kPa;
 //  * the unconfined strength (ucs) of the 500 N specimen lies below its
 //    confined peak (Mohr-Coulomb: confinement adds strength).
-// Tolerances: strict inequalities with a factor 1.5 between 500 N and
-// 5000 N (measured about 6).
+// Measured (seed 42): peak q 141 / 177 / 976 kPa (unbonded / 500 / 5000 N at
+// 50 kPa), drop 0.46 / 0.46 / 0.76; 5000 N at 100 kPa: 1136 kPa, drop 0.62.
+//
+// Not checked, because the 250-grain specimens do not show them reliably
+// (seeds 42, 7 and 3 of this case, docs/validation.md): 500 N against
+// unbonded in the drop (0.461 vs 0.462, 0.49 vs 0.17, 0.50 vs 0.52: these
+// dense small specimens soften by up to half even unbonded), the 500 N drop
+// against confinement (it grows from 50 to 100 kPa for two of the three
+// seeds), the 500 N peak against the unbonded one at 100 kPa (below it for
+// two seeds), and 5000 N against 500 N in the drop at 100 kPa (below it for
+// seed 3). All inequalities are strict, with no tolerance.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -23,6 +38,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -51,6 +67,7 @@ nlohmann::json run_case(const std::string& file, const std::string& tag, const s
 }
 
 double peak_of(const nlohmann::json& s) { return s.value("peak_deviatoric_stress", 0.0); }
+double drop_of(const nlohmann::json& s) { return s.value("post_peak_drop", -1.0); }
 
 void expect_peak_before_the_end(const nlohmann::json& s, double max_strain, const char* what) {
   EXPECT_TRUE(s.value("peak_before_max_strain", false)) << what;
@@ -58,24 +75,45 @@ void expect_peak_before_the_end(const nlohmann::json& s, double max_strain, cons
   EXPECT_GT(s.value("axial_strain_at_peak", 0.0), 0.0) << what;
 }
 
-TEST(Biaxial, PeakDeviatoricStressRisesWithBondStrengthAsInTheStudysFig9) {
+const char* kBond500 = "--set 'dem.bond={tensile_strength: 500, shear_strength: 500}'";
+const char* kBond5000 = "--set 'dem.bond={tensile_strength: 5000, shear_strength: 5000}'";
+
+TEST(Biaxial, PeakAndBrittlenessRiseWithBondStrengthAndBrittlenessFallsWithConfinementAsInTheStudysFig9) {
   const double max_strain = 0.03;  // cases/ci/biaxial.yaml
   const auto u = run_case("biaxial.yaml", "biaxial-u", "--set dem.bond=~");
-  const auto b500 = run_case("biaxial.yaml", "biaxial-b500",
-                             "--set 'dem.bond={tensile_strength: 500, shear_strength: 500}'");
-  const auto b5000 = run_case("biaxial.yaml", "biaxial-b5000",
-                              "--set 'dem.bond={tensile_strength: 5000, shear_strength: 5000}'");
+  const auto b500 = run_case("biaxial.yaml", "biaxial-b500", kBond500);
+  const auto b5000 = run_case("biaxial.yaml", "biaxial-b5000", kBond5000);
+  const auto b5000_100 =
+      run_case("biaxial.yaml", "biaxial-b5000-100kPa", std::string(kBond5000) + " --set biaxial.confining_stress=100e3");
   ASSERT_FALSE(::testing::Test::HasFailure());
-  std::printf("peak q: unbonded %.1f kPa at %.4f, 500 N %.1f kPa at %.4f, 5000 N %.1f kPa at %.4f\n",
-              1e-3 * peak_of(u), u.value("axial_strain_at_peak", 0.0), 1e-3 * peak_of(b500),
-              b500.value("axial_strain_at_peak", 0.0), 1e-3 * peak_of(b5000), b5000.value("axial_strain_at_peak", 0.0));
+  for (const auto& [what, s] : {std::pair{"unbonded, 50 kPa", &u}, std::pair{"500 N, 50 kPa", &b500},
+                                std::pair{"5000 N, 50 kPa", &b5000}, std::pair{"5000 N, 100 kPa", &b5000_100}}) {
+    std::printf("%-16s peak q %7.1f kPa at %.4f, post-peak drop %.3f, residual q %7.1f kPa, final ev %.4f\n", what,
+                1e-3 * peak_of(*s), s->value("axial_strain_at_peak", 0.0), drop_of(*s),
+                1e-3 * s->value("residual_deviatoric_stress", 0.0), s->value("final_volumetric_strain", 0.0));
+  }
+  EXPECT_DOUBLE_EQ(b5000_100.value("confining_stress", 0.0), 100e3);
+  EXPECT_DOUBLE_EQ(b500.value("bond_tensile_strength", 0.0), 500.0);
+  EXPECT_TRUE(u["bond_tensile_strength"].is_null());
+
+  // Peak: rises with the bond strength.
   EXPECT_GT(peak_of(u), 0.0);
-  EXPECT_GT(peak_of(b500), 0.0);
+  EXPECT_GT(peak_of(b500), peak_of(u));
   EXPECT_GT(peak_of(b5000), 1.5 * peak_of(b500));
   EXPECT_GT(peak_of(b5000), 1.5 * peak_of(u));
   expect_peak_before_the_end(b500, max_strain, "500 N");
   expect_peak_before_the_end(b5000, max_strain, "5000 N");
+  expect_peak_before_the_end(b5000_100, max_strain, "5000 N, 100 kPa");
   EXPECT_GT(b5000.value("bonds_broken_tensile", 0) + b5000.value("bonds_broken_shear", 0), 0);
+
+  // Brittleness: grows with the bond strength, shrinks with the confinement.
+  for (const auto* s : {&u, &b500, &b5000, &b5000_100}) {
+    EXPECT_GE(drop_of(*s), 0.0);
+    EXPECT_LT(drop_of(*s), 1.0);
+  }
+  EXPECT_GT(drop_of(b5000), drop_of(b500));
+  EXPECT_GT(drop_of(b5000), drop_of(u));
+  EXPECT_LT(drop_of(b5000_100), drop_of(b5000));
 
   const auto ucs = run_case("ucs.yaml", "ucs-b500");
   ASSERT_FALSE(::testing::Test::HasFailure());
