@@ -30,6 +30,9 @@
 // seeds), the 500 N peak against the unbonded one at 100 kPa (below it for
 // two seeds), and 5000 N against 500 N in the drop at 100 kPa (below it for
 // seed 3). All inequalities are strict, with no tolerance.
+// The confinement check guards the reduced specimens' behaviour only: the
+// study-size runs (2000 grains, docs/validation.md) show the 5000 N drop
+// growing from 50 to 100 kPa (0.41 -> 0.59), against the study's claim.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
