@@ -205,7 +205,8 @@ def plot_stress_strain(run: Run) -> list[Path]:
 
 
 def plot_trajectory(run: Run) -> list[Path]:
-    """Settling grain: speed against time with the terminal velocity, and the path."""
+    """Settling grain, the study's Fig. 6 layout: height and settling velocity
+    against time (terminal velocity and the 99 % time marked), and the path."""
     path = run.dir / "trajectory.csv"
     try:
         d = read_csv(path, ["time", "x", "y", "vx", "vy"], ["omega"])
@@ -213,20 +214,27 @@ def plot_trajectory(run: Run) -> list[Path]:
         note(f"{path}: not found, trajectory plot skipped")
         return []
     t, x, y, vx, vy = d["time"], d["x"], d["y"], d["vx"], d["vy"]
-    speed = np.hypot(vx, vy)
 
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 4.2), gridspec_kw={"width_ratios": [2, 1]})
-    a1.plot(t, speed, "-", color="tab:blue", label="|v|")
+    fig, (a0, a1, a2) = plt.subplots(1, 3, figsize=(13.0, 4.2), gridspec_kw={"width_ratios": [2, 2, 1]})
+    a0.plot(t, y * 1e3, "-", color="tab:green")
+    a0.set_xlabel("time (s)")
+    a0.set_ylabel("height of the centre y (mm)")
+    a0.grid(True, alpha=0.3)
+    a0.set_title("y(t)")
+
+    a1.plot(t, -vy, "-", color="tab:blue", label="settling velocity -v_y")
     vt = run.summary.get("terminal_velocity")
     if isinstance(vt, (int, float)):
         a1.axhline(vt, color="black", linestyle="--", label=f"terminal {vt:.4g} m/s")
     tt = run.summary.get("time_to_terminal")
     if isinstance(tt, (int, float)):
-        a1.axvline(tt, color="tab:gray", linestyle=":", label=f"99 % at {tt:.3g} s")
+        for ax in (a0, a1):
+            ax.axvline(tt, color="tab:gray", linestyle=":", label=f"99 % at {tt:.3g} s" if ax is a1 else None)
     a1.set_xlabel("time (s)")
-    a1.set_ylabel("speed (m/s)")
+    a1.set_ylabel("velocity (m/s)")
     a1.grid(True, alpha=0.3)
     a1.legend(loc="best")
+    a1.set_title("v(t)")
 
     a2.plot(x * 1e3, y * 1e3, "-", color="tab:orange")
     a2.set_xlabel("x (mm)")
@@ -238,6 +246,29 @@ def plot_trajectory(run: Run) -> list[Path]:
     re = run.summary.get("reynolds_terminal")
     fig.suptitle(f"{run.name}: sedimentation" + (f", Re = {re:.3g}" if isinstance(re, (int, float)) else ""))
     return [save(fig, run.dir / "trajectory.png")]
+
+
+def plot_permeability(run: Run) -> list[Path]:
+    """Permeability against LBM steps up to the steady state, with the reference."""
+    path = run.dir / "convergence.csv"
+    try:
+        d = read_csv(path, ["step", "permeability"], ["superficial_velocity"])
+    except FileNotFoundError:
+        note(f"{path}: not found, permeability plot skipped")
+        return []
+    fig, ax = plt.subplots(figsize=(7.0, 4.2))
+    ax.plot(d["step"], d["permeability"], "-o", ms=3, color="tab:blue", label="bdl (Darcy)")
+    for key, label, style in (("gebart", "Gebart (1992)", "--"), ("kozeny_carman", "Kozeny-Carman", ":")):
+        v = run.summary.get(key)
+        if isinstance(v, (int, float)):
+            ax.axhline(v, color="black", linestyle=style, label=f"{label} {v:.3e} m2")
+    n = run.summary.get("porosity")
+    ax.set_xlabel("LBM step")
+    ax.set_ylabel("permeability (m2)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best")
+    ax.set_title(f"{run.name}" + (f": porosity {n:.4f}" if isinstance(n, (int, float)) else ""))
+    return [save(fig, run.dir / "permeability.png")]
 
 
 # --------------------------------------------------------------------------- sand production
@@ -446,8 +477,8 @@ PLOTTERS = {
     "biaxial": [plot_stress_strain],
     "ucs": [plot_stress_strain],
     "sedimentation": [plot_trajectory],
+    "permeability": [plot_permeability],
     "sand_production": [plot_timeseries],
-    "permeability": [],  # scalar results only (summary.json)
 }
 
 
