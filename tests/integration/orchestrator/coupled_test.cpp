@@ -162,6 +162,24 @@ void kill_mid_run(const std::string& victim, const std::string& socket) {
 TEST(Coupled, KilledLbmServerIsNamed) { kill_mid_run("lbm_server", "lbm.sock"); }
 TEST(Coupled, KilledDemAdapterIsNamed) { kill_mid_run("dem_adapter", "dem.sock"); }
 
+TEST(Coupled, CtrlCStopsBothChildrenAndKeepsTheRows) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "run";
+  auto orch = start_orchestrator(tmp.path(), "run " + coarse_case(5.0) + " --out " + quote(out.string()));
+  for (int k = 0; k < 1000 && rows(out / "trajectory.csv") < 20; ++k) std::this_thread::sleep_for(10ms);
+  ASSERT_GE(rows(out / "trajectory.csv"), 20u);
+  orch.send_signal(SIGINT);
+  const auto st = orch.wait_for(20s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 128 + SIGINT) << st->describe();
+  EXPECT_EQ(slurp(tmp.path() / "stderr.txt"), "orchestrator: error: interrupted by SIGINT\n");
+  EXPECT_EQ(summary(out)["status"], "failed");
+  EXPECT_GE(rows(out / "trajectory.csv"), 20u);
+  EXPECT_TRUE(processes_mentioning(out.string()).empty());
+  EXPECT_FALSE(fs::exists(out / "lbm.sock"));
+  EXPECT_FALSE(fs::exists(out / "dem.sock"));
+}
+
 TEST(Coupled, AWrongEndpointGivesOneLine) {
   TempDir tmp;
   const fs::path out = tmp.path() / "run";
