@@ -13,6 +13,7 @@ add_library(bdl_orchestrator
   src/progress.cpp
   src/recording.cpp
   src/run.cpp
+  src/sand_production.cpp
   src/sedimentation.cpp
   src/signals.cpp)
 add_library(bdl::orchestrator ALIAS bdl_orchestrator)

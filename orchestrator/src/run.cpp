@@ -19,6 +19,7 @@
 #include "bdl/orchestrator/poiseuille.hpp"
 #include "bdl/orchestrator/progress.hpp"
 #include "bdl/orchestrator/recording.hpp"
+#include "bdl/orchestrator/sand_production.hpp"
 #include "bdl/orchestrator/sedimentation.hpp"
 #include "bdl/orchestrator/signals.hpp"
 #include "bdl/protocol/transport.hpp"
@@ -46,7 +47,9 @@ std::string dem_adapter_program(const RunOptions& o) {
 }
 
 bool uses_dem_only(Kind k) { return k == Kind::biaxial || k == Kind::ucs; }
-bool is_coupled(Kind k) { return k == Kind::sedimentation || k == Kind::permeability; }
+bool is_coupled(Kind k) {
+  return k == Kind::sedimentation || k == Kind::permeability || k == Kind::sand_production;
+}
 
 json versions(const std::string& server_version, const std::string& dem_version) {
   json v;
@@ -179,6 +182,11 @@ int run_command(const RunOptions& o) {
           so.terminal = stderr_is_terminal();
           so.exchange_timeout = exchange_timeout;
           run_sedimentation(c, lbm, dem, *folder, summary, so);
+        } else if (c.kind == Kind::sand_production) {
+          SandProductionRunOptions so;
+          so.terminal = stderr_is_terminal();
+          so.exchange_timeout = exchange_timeout;
+          run_sand_production(c, lbm, dem, *folder, summary, so);
         } else {
           PermeabilityRunOptions po;
           po.terminal = stderr_is_terminal();

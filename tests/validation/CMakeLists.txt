@@ -40,3 +40,12 @@ target_compile_definitions(permeability_validation_tests PRIVATE
 add_dependencies(permeability_validation_tests orchestrator lbm_server dem_adapter)
 gtest_discover_tests(permeability_validation_tests TEST_PREFIX "validation.permeability." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 300)
+
+add_executable(sand_production_validation_tests sand_production_test.cpp)
+target_link_libraries(sand_production_validation_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(sand_production_validation_tests PRIVATE
+  BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(sand_production_validation_tests orchestrator lbm_server dem_adapter)
+gtest_discover_tests(sand_production_validation_tests TEST_PREFIX "validation.sand_production." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 600)

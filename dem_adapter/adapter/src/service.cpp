@@ -303,6 +303,7 @@ void Service::run(const v1::DemRun& wire, v1::Reply& reply) {
     if (!coupling_) throw RequestError(Error::CODE_BAD_STATE, "dem_adapter: a coupled run needs DemCouple first");
     const std::uint64_t n = coupling_->n_sub;
     const std::uint64_t exchanges = (wire.cycles() + n - 1) / n;
+    coupling_->max_mach = 0;  // the largest of this run's exchanges
     for (std::uint64_t e = 0; e < exchanges; ++e) exchange(load, wire.frozen());
   } else {
     guarded([&] {
@@ -447,7 +448,7 @@ void Service::exchange(const Load& load, bool frozen) {
     backend_->set_hydro({f.fx().data(), un}, {f.fy().data(), un}, {f.torque().data(), un});
     return 0;
   });
-  c.max_mach = f.max_mach();
+  c.max_mach = std::max(c.max_mach, f.max_mach());
   c.fluid_mass = f.fluid_mass_kg();
   c.lbm_step = f.step();
   const double compute = f.compute_s();

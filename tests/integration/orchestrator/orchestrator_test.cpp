@@ -254,9 +254,9 @@ TEST(Orchestrator, CommandLineErrors) {
   TempDir tmp;
   EXPECT_EQ(run(tmp.path(), "").status.code, 2);
   EXPECT_EQ(run(tmp.path(), "frobnicate").status.code, 2);
-  const auto k = run(tmp.path(), "run " + ci_case() + " --set kind=sand_production");
-  EXPECT_EQ(k.status.code, 1);
-  EXPECT_EQ(k.err, "orchestrator: error: kind 'sand_production' is not available in this version\n");
+  const auto k = run(tmp.path(), "run " + ci_case() + " --set kind=sedimentation");
+  EXPECT_EQ(k.status.code, 1);  // an invalid case: sedimentation.duration is required
+  EXPECT_NE(k.err.find("sedimentation.duration"), std::string::npos) << k.err;
 }
 
 }  // namespace

@@ -1,0 +1,39 @@
+# A reduced sand production (TWHC) test for the suite: 400 of the study's
+# octagons (2.14-3.56 mm) in a ring of about 28 mm with an 8 mm cavity, a
+# lattice of the study (0.2 mm), three stress levels of 20,000 cycles
+# each (the study: nine of 2,000,000) and half the study's pressure ramp in three
+# steps. Bonds of B1 strength (50 N); the trend tests override dem.bond,
+# dem.specimen.cavity_diameter and the schedule.
+name: ci_sand_production
+kind: sand_production
+seed: 42
+dem:
+  density: 3000            # kg/m3, Table 2
+  friction: 0.6
+  normal_stiffness: 2.0e8  # N/m
+  shear_stiffness: 2.0e8
+  local_damping: 0.1
+  bond: {tensile_strength: 50, shear_strength: 50}   # N, B1
+  particles:
+    shape: {polygon: 8}
+    diameter: {min: 2.14e-3, max: 3.56e-3}
+    count: 400
+  specimen:
+    outer_radius: 0.028
+    cavity_diameter: 0.008
+    compaction: {stress: 12.5e3, friction: 0.3, target_void_ratio: 0.20}   # friction: see dem_adapter/README.md
+lbm:
+  spacing: 2.0e-4          # m, the study's
+  tau: 0.521
+  density: 803             # kg/m3, Table 4
+  viscosity: 3.0e-5        # m2/s
+  hydraulic_radius_multiplier: 0.8
+schedule:
+  confining_stress: [50e3, 200e3, 400e3]   # Pa
+  cycles_per_stage: 20000
+  pressure_ramp: [0, 1.5e3, 3.0e3]         # Pa, outer minus inner: half the study's, the ring is half as thick
+  stop_at_catastrophic: false
+output:
+  dir: results/ci_sand_production
+  every: 2000
+  snapshot_every: 0

@@ -1,0 +1,58 @@
+// kind: sand_production — the thick-walled hollow cylinder (TWHC) test of
+// the study, coupled: a bonded (or unbonded) ring of grains with a drilled
+// cavity, loaded on its outer boundary, with fluid driven inwards from an
+// outer pressure frame to the cavity.
+//
+// Sequence (DESIGN.md sections 4 and 7): dem_adapter prepares the ring
+// (placement, compaction, bonds, drilling); the lattice is set around the
+// reached radius R: the outer pressure region is the frame outside the square
+// of half-width R + 2 mm, the inner one the square of half-width
+// 0.9 r_c / sqrt(2) in the cavity, the lattice reaching 3 mm beyond the
+// frame's inner edge. For each confining stress of the schedule,
+// cycles_per_stage DEM cycles with the outer pressure stepping through
+// pressure_ramp in equal shares (inner at 0); every output.every cycles the
+// grains whose centres lie in the cavity are produced (removed from both
+// solvers, one events.csv row each), the bond breaks are logged, and a
+// timeseries.csv row is written.
+//
+// Stage results: produced grains, mean stress, relaxation (applied - mean) /
+// applied, r_tensile, r_shear and the sanding type from the constant-pressure
+// segments: "none" (nothing produced), "transient" (in one segment only),
+// "semi-continuous" (in some but not all), "continuous" (in every segment).
+// Initiation: the first stage with a produced grain. Catastrophic: the first
+// stage whose cumulative production exceeds produced_fraction of the grains
+// present after drilling, or whose relaxation exceeds stress_relaxation.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "bdl/orchestrator/case.hpp"
+#include "bdl/v1/bdl.pb.h"
+
+namespace bdl::orchestrator {
+
+class DemLink;
+class LbmLink;
+class RunFolder;
+
+// "none", "transient", "semi-continuous" or "continuous" from the grains
+// produced in each constant-pressure segment of a stage.
+std::string sanding_type(const std::vector<std::uint64_t>& produced_per_segment);
+
+// The lattice of a ring of radius `radius_m` with a cavity of `cavity_radius_m`.
+bdl::v1::LbmConfig ring_lbm_config(const Case& c, double radius_m, double cavity_radius_m);
+
+struct SandProductionRunOptions {
+  bool terminal = false;
+  double log_interval_s = 10.0;
+  std::chrono::milliseconds exchange_timeout{30000};
+};
+
+void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder,
+                         nlohmann::ordered_json& summary, const SandProductionRunOptions& options);
+
+}  // namespace bdl::orchestrator

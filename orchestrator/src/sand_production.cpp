@@ -1,0 +1,317 @@
+#include "bdl/orchestrator/sand_production.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "bdl/orchestrator/biaxial.hpp"  // dem_config_of
+#include "bdl/orchestrator/dem_link.hpp"
+#include "bdl/orchestrator/lbm_link.hpp"
+#include "bdl/orchestrator/progress.hpp"
+#include "bdl/orchestrator/recording.hpp"
+
+namespace bdl::orchestrator {
+
+namespace v1 = bdl::v1;
+using json = nlohmann::ordered_json;
+
+std::string sanding_type(const std::vector<std::uint64_t>& per_segment) {
+  const auto with = static_cast<std::size_t>(
+      std::count_if(per_segment.begin(), per_segment.end(), [](std::uint64_t n) { return n > 0; }));
+  if (with == 0) return "none";
+  if (with == 1) return "transient";
+  if (with < per_segment.size()) return "semi-continuous";
+  return "continuous";
+}
+
+v1::LbmConfig ring_lbm_config(const Case& c, double radius, double cavity_radius) {
+  v1::LbmConfig cfg = lbm_config_base(c);
+  const double frame = radius + 2e-3;
+  const double half = frame + 3e-3;
+  const double h = c.lbm.spacing_m;
+  // Whole cells, symmetric about the ring's centre.
+  const double cells = std::ceil(half / h);
+  auto* d = cfg.mutable_domain();
+  d->set_x_min(-cells * h);
+  d->set_y_min(-cells * h);
+  d->set_x_max(cells * h);
+  d->set_y_max(cells * h);
+  auto* outer = cfg.add_pressure_regions();
+  outer->set_name("outer");
+  outer->set_kind(v1::PressureRegion::KIND_FRAME);
+  outer->mutable_box()->set_x_min(-frame);
+  outer->mutable_box()->set_y_min(-frame);
+  outer->mutable_box()->set_x_max(frame);
+  outer->mutable_box()->set_y_max(frame);
+  outer->set_pressure_pa(0);
+  const double inner_half = 0.9 * cavity_radius / std::sqrt(2.0);
+  auto* inner = cfg.add_pressure_regions();
+  inner->set_name("inner");
+  inner->set_kind(v1::PressureRegion::KIND_RECT);
+  inner->mutable_box()->set_x_min(-inner_half);
+  inner->mutable_box()->set_y_min(-inner_half);
+  inner->mutable_box()->set_x_max(inner_half);
+  inner->mutable_box()->set_y_max(inner_half);
+  inner->set_pressure_pa(0);
+  // For the Mach check: the study's pressures drive pore velocities of a few
+  // cm/s at most; the run checks the measured Mach number every row.
+  cfg.set_expected_velocity_m_s(0.05);
+  cfg.set_characteristic_length_m(0.5 * (c.dem.particles.diameter.min_m + c.dem.particles.diameter.max_m));
+  return cfg;
+}
+
+namespace {
+
+constexpr std::uint64_t kErodeEvery = 500;  // DEM cycles between erosion checks
+
+struct StageRecord {
+  double stress = 0;
+  std::uint64_t produced = 0;
+  std::vector<std::uint64_t> per_segment;
+  double mean_stress = 0, relaxation = 0, r_tensile = 0, r_shear = 0;
+  std::string type;
+};
+
+std::string snapshot_name(std::uint64_t cycle) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "fluid_%010llu.vti", static_cast<unsigned long long>(cycle));
+  return buf;
+}
+
+}  // namespace
+
+void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder, json& summary,
+                         const SandProductionRunOptions& options) {
+  const ScheduleParams& sch = c.schedule;
+  const auto& cat = c.criteria.catastrophic;
+  if (sch.pressure_ramp_pa.empty()) throw RunError("schedule.pressure_ramp is empty");
+  const double cavity_r = 0.5 * c.dem.specimen.cavity_diameter_m;
+
+  // ---- the specimen
+  const v1::DemConfigured conf = dem.configure(dem_config_of(c));
+  v1::DemPrepare p;
+  p.mutable_ring()->set_outer_radius_m(c.dem.specimen.outer_radius_m);
+  p.mutable_ring()->set_cavity_diameter_m(c.dem.specimen.cavity_diameter_m);
+  p.mutable_compaction()->set_stress_pa(c.dem.specimen.compaction.stress_pa);
+  p.mutable_compaction()->set_friction(c.dem.specimen.compaction.friction);
+  p.mutable_compaction()->set_target_void_ratio(c.dem.specimen.compaction.target_void_ratio);
+  p.set_bond(c.dem.bond.has_value());
+  p.set_drill(true);
+  spdlog::info("preparing a ring of {} grains (compaction at {} Pa, target void ratio {}{}), cavity {} m", conf.grains(),
+               c.dem.specimen.compaction.stress_pa, c.dem.specimen.compaction.target_void_ratio,
+               c.dem.bond ? ", bonded" : ", unbonded", c.dem.specimen.cavity_diameter_m);
+  const v1::DemPrepared prep = dem.prepare(p);
+  const std::uint64_t after_drilling = prep.grains();
+  json specimen;
+  specimen["grains_placed"] = conf.grains();
+  specimen["grains_after_drilling"] = after_drilling;
+  specimen["drilled"] = prep.drilled();
+  specimen["void_ratio"] = prep.void_ratio();
+  specimen["void_ratio_within_tolerance"] = prep.within_tolerance();
+  specimen["radius_m"] = prep.radius_m();
+  specimen["bonds"] = prep.bonds();
+  specimen["bonds_intact_after_drilling"] = prep.bonds_intact();
+  specimen["preparation_cycles"] = prep.cycles();
+  specimen["preparation_wall_time_s"] = prep.wall_time_s();
+  summary["specimen"] = specimen;
+  spdlog::info("ring: radius {:.4g} m, void ratio {:.4f}, {} grains after drilling ({} drilled), {} bonds, {:.1f} s",
+               prep.radius_m(), prep.void_ratio(), after_drilling, prep.drilled(), prep.bonds(), prep.wall_time_s());
+
+  // ---- the fluid around it, and the coupling
+  const v1::ConfigureReply lconf = lbm.configure(ring_lbm_config(c, prep.radius_m(), cavity_r));
+  const v1::DemCoupled coupled = dem.couple(lbm.endpoint(), lconf.dt_s(), options.exchange_timeout);
+  const std::uint32_t n_sub = coupled.sub_steps();
+  json numerics;
+  numerics["h_m"] = c.lbm.spacing_m;
+  numerics["tau"] = c.lbm.tau;
+  numerics["nx"] = lconf.nx();
+  numerics["ny"] = lconf.ny();
+  numerics["dt_lb_s"] = lconf.dt_s();
+  numerics["dt_dem_s"] = coupled.dt_dem_s();
+  numerics["dt_dem0_s"] = prep.dt_dem0_s();
+  numerics["n_sub"] = n_sub;
+  numerics["max_mach"] = nullptr;
+  summary["numerics"] = numerics;
+  spdlog::info("lattice {} x {}, h = {} m, tau = {}, dt_lb = {:.4e} s; n_sub = {}, dt_dem = {:.4e} s", lconf.nx(),
+               lconf.ny(), c.lbm.spacing_m, c.lbm.tau, lconf.dt_s(), n_sub, coupled.dt_dem_s());
+
+  CsvWriter timeseries(folder.path("timeseries.csv"), timeseries_columns());
+  CsvWriter events(folder.path("events.csv"), events_columns());
+  std::filesystem::create_directories(folder.path("vtk"));
+  PvdCollection pvd(folder.path("vtk/fluid.pvd"));
+
+  const std::size_t segments = sch.pressure_ramp_pa.size();
+  const auto per_stage = static_cast<std::uint64_t>(sch.cycles_per_stage);
+  const auto every = static_cast<std::uint64_t>(std::max<std::int64_t>(1, c.output.every));
+  const auto snapshot_every = static_cast<std::uint64_t>(std::max<std::int64_t>(0, c.output.snapshot_every));
+  const std::uint64_t total_cycles = per_stage * sch.confining_stress_pa.size();
+
+  Progress progress(options.terminal, options.log_interval_s);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uint64_t produced_total = 0, done = 0, next_snapshot = snapshot_every;
+  double max_mach = 0;
+  std::optional<double> initiation, catastrophic;
+  std::vector<StageRecord> stages;
+  v1::DemState state;
+  v1::FieldReply field;
+  std::vector<std::uint32_t> inside;
+  std::uint64_t grains_now = after_drilling;
+
+  double previous_sigma = c.dem.specimen.compaction.stress_pa;
+  std::uint64_t last_row = 0;
+  bool mach_warned = false;
+  for (std::size_t s = 0; s < sch.confining_stress_pa.size(); ++s) {
+    const double sigma = sch.confining_stress_pa[s];
+    v1::DemLoad load;
+    load.set_kind(v1::DemLoad::KIND_RING_STRESS);
+    load.set_stress_pa(sigma);
+    // The new stress is reached in ten equal increments over the stage's first
+    // output interval: a sudden step shakes the ring (grains at metres per
+    // second, the lattice past Mach 0.1) in a way the study's quasi-static
+    // loading does not mean.
+    std::uint64_t ramp_left = std::min(every, per_stage);
+    const std::uint64_t ramp_total = ramp_left;
+    StageRecord st;
+    st.stress = sigma;
+    st.per_segment.assign(segments, 0);
+    v1::DemStatus status;
+    for (std::size_t k = 0; k < segments; ++k) {
+      const double dp = sch.pressure_ramp_pa[k];
+      lbm.set_pressure("outer", dp);
+      // Equal shares; the last segment takes what the division leaves.
+      const std::uint64_t share = per_stage / segments + (k + 1 == segments ? per_stage % segments : 0);
+      for (std::uint64_t left = share; left > 0;) {
+        // Erosion is checked every kErodeEvery cycles (a grain left in the
+        // cavity longer would gather speed there); rows every output.every.
+        std::uint64_t chunk = std::min({every, left, kErodeEvery});
+        if (ramp_left > 0) {
+          chunk = std::min<std::uint64_t>(chunk, std::max<std::uint64_t>(1, ramp_total / 10));
+          chunk = std::min(chunk, ramp_left);
+          ramp_left -= chunk;
+          const double f = 1.0 - static_cast<double>(ramp_left) / static_cast<double>(ramp_total);
+          load.set_stress_pa(previous_sigma + f * (sigma - previous_sigma));
+        } else {
+          load.set_stress_pa(sigma);
+        }
+        status = dem.run_coupled(chunk, load);
+        left -= chunk;
+        done += chunk;
+        max_mach = std::max(max_mach, status.max_mach());
+        // Erosion: every grain whose centre is in the cavity is produced.
+        dem.state(state);
+        inside.clear();
+        for (int g = 0; g < state.id_size(); ++g) {
+          if (std::hypot(state.x(g), state.y(g)) < cavity_r) {
+            inside.push_back(state.id(g));
+            events.row_text({std::to_string(state.cycle()), "produced", std::to_string(state.id(g)),
+                             format_number(state.x(g)), format_number(state.y(g)), ""});
+          }
+        }
+        if (!inside.empty()) {
+          dem.remove(inside);
+          produced_total += inside.size();
+          st.produced += inside.size();
+          st.per_segment[k] += inside.size();
+        }
+        for (int e = 0; e < status.event_cycle_size(); ++e) {
+          events.row_text({std::to_string(status.event_cycle(e)), "bond_broken", std::to_string(status.event_grain(e)),
+                           format_number(status.event_x(e)), format_number(status.event_y(e)),
+                           status.event_type(e) == v1::BOND_BREAK_TENSILE ? "tensile" : "shear"});
+        }
+        if (status.max_mach() > 0.1 && !mach_warned) {
+          spdlog::warn("the Mach number reached {:.3f} (above 0.1) at cycle {}: compressibility errors grow; "
+                       "lower the pressures or refine the lattice",
+                       status.max_mach(), status.cycle());
+          mach_warned = true;
+        }
+        if (status.max_mach() > 0.3)
+          throw RunError("the Mach number reached " + format_number(status.max_mach()) + " at cycle " +
+                         std::to_string(status.cycle()) + ": the lattice cannot carry this flow");
+        // Bond breaks are reported (above) at every check; a row only every output.every.
+        if (status.cycle() - last_row < every && left > 0) continue;
+        last_row = status.cycle();
+        TimeseriesRow row;
+        row.set("cycle", static_cast<double>(status.cycle()))
+            .set("time", status.time_s())
+            .set("confining_stress", load.stress_pa())
+            .set("pressure_difference", dp)
+            .set("produced", static_cast<double>(produced_total))
+            .set("mean_stress", status.mean_stress_pa())
+            .set("sxx", status.sxx_pa())
+            .set("syy", status.syy_pa())
+            .set("sxy", status.sxy_pa())
+            .set("bonds_intact", status.bonds_intact())
+            .set("bonds_broken_tensile", status.bonds_broken_tensile())
+            .set("bonds_broken_shear", status.bonds_broken_shear())
+            .set("max_mach", status.max_mach())
+            .set("kinetic_energy", status.kinetic_energy_j());
+        if (status.bonds_broken_tensile() > 0) row.set("r_tensile", status.r_tensile_m());
+        if (status.bonds_broken_shear() > 0) row.set("r_shear", status.r_shear_m());
+        timeseries.row(row.values());
+        if (snapshot_every > 0 && status.cycle() >= next_snapshot) {
+          lbm.field(field);
+          const std::string name = snapshot_name(status.cycle());
+          write_fluid_vti(folder.path("vtk/" + name), field);
+          pvd.add(status.time_s(), name);
+          next_snapshot += snapshot_every;
+        }
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
+        progress.update(fmt::format("sand production: stage {}/{} ({:.0f} kPa), dp {:.0f} Pa, cycle {}/{}, "
+                                    "produced {}, {:.0f} cycles/s, {} left",
+                                    s + 1, sch.confining_stress_pa.size(), sigma / 1e3, dp, done, total_cycles,
+                                    produced_total, rate,
+                                    format_duration(static_cast<double>(total_cycles - done) / std::max(rate, 1e-9))));
+      }
+    }
+    previous_sigma = sigma;
+    st.mean_stress = status.mean_stress_pa();
+    st.relaxation = sigma > 0 ? (sigma - st.mean_stress) / sigma : 0.0;
+    st.r_tensile = status.r_tensile_m();
+    st.r_shear = status.r_shear_m();
+    st.type = sanding_type(st.per_segment);
+    spdlog::info("stage {} ({:.0f} kPa): {} produced ({} in all), mean stress {:.4g} Pa (relaxation {:.3f}), {}",
+                 s + 1, sigma / 1e3, st.produced, produced_total, st.mean_stress, st.relaxation, st.type);
+    if (!initiation && st.produced > 0) initiation = sigma;
+    const bool cat_now = static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling) ||
+                         st.relaxation > cat.stress_relaxation;
+    stages.push_back(st);
+    if (cat_now && !catastrophic) {
+      catastrophic = sigma;
+      spdlog::info("catastrophic sanding at {:.0f} kPa", sigma / 1e3);
+      if (sch.stop_at_catastrophic) break;
+    }
+  }
+  progress.done();
+
+  json js = json::array();
+  for (const auto& st : stages) {
+    json j;
+    j["stress"] = st.stress;
+    j["produced"] = st.produced;
+    j["produced_per_segment"] = st.per_segment;
+    j["mean_stress"] = st.mean_stress;
+    j["stress_relaxation"] = st.relaxation;
+    j["r_tensile"] = st.r_tensile;
+    j["r_shear"] = st.r_shear;
+    j["sanding_type"] = st.type;
+    js.push_back(j);
+  }
+  summary["initiation_stress"] = initiation ? json(*initiation) : json(nullptr);
+  summary["catastrophic_stress"] = catastrophic ? json(*catastrophic) : json(nullptr);
+  summary["produced_total"] = produced_total;
+  // Counted by dem_adapter, not derived: remaining + produced = after drilling.
+  dem.state(state);
+  grains_now = static_cast<std::uint64_t>(state.id_size());
+  summary["grains_remaining"] = grains_now;
+  summary["stages"] = js;
+  summary["cycles"] = done;
+  summary["numerics"]["max_mach"] = max_mach;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary["wall_time_per_million_cycles_s"] = done > 0 ? wall / (static_cast<double>(done) / 1e6) : 0.0;
+}
+
+}  // namespace bdl::orchestrator
