@@ -97,14 +97,21 @@ double solid_area(const World& world) {
   return a;
 }
 
-// The loop shared by both boundaries: chunks of check_every steps until the
-// void ratio has settled.
+// The loop shared by both boundaries, in two stages of chunks of
+// check_every steps (before_chunk runs before each chunk):
+//  1. compaction, with the compaction friction and damping, until the void
+//     ratio reaches the target or stops changing (the densest this friction
+//     gives);
+//  2. locking: the grains are stopped, the friction is raised to the lock
+//     friction and the assembly settles under the same boundary stress until
+//     the void ratio is still and the forces balance.
 template <class BeforeChunk, class VoidRatio>
 CompactionResult run_compaction(World& world, const CompactionParams& p, BeforeChunk before_chunk,
                                 VoidRatio void_ratio) {
   if (!(p.stress > 0)) throw std::invalid_argument("compaction: stress must be > 0");
   if (p.check_every == 0) throw std::invalid_argument("compaction: check_every must be > 0");
   if (world.size() == 0) throw std::invalid_argument("compaction: no grains");
+  if (p.friction < 0) throw std::invalid_argument("compaction: friction must be >= 0");
   const MaterialParams saved = world.params().material;
   MaterialParams m = saved;
   m.friction = p.friction;
@@ -114,7 +121,8 @@ CompactionResult run_compaction(World& world, const CompactionParams& p, BeforeC
   CompactionResult r;
   double e_prev = void_ratio();
   int quiet = 0;
-  while (r.cycles < p.max_cycles) {
+  // A chunk of steps; updates e_prev, quiet and the balance.
+  auto chunk = [&] {
     before_chunk();
     for (std::uint64_t k = 0; k < p.check_every; ++k) world.step(dt);
     r.cycles += p.check_every;
@@ -123,11 +131,37 @@ CompactionResult run_compaction(World& world, const CompactionParams& p, BeforeC
     quiet = std::abs(e - e_prev) < p.settle_change ? quiet + 1 : 0;
     e_prev = e;
     r.balanced = r.unbalanced < p.max_unbalanced;
+    return e;
+  };
+  // Stage 1: compaction.
+  while (r.cycles < p.max_cycles) {
+    const double e = chunk();
+    if (e <= p.target_void_ratio) {
+      r.reached_target = true;
+      break;
+    }
+    if ((quiet >= 3 && r.balanced) || quiet >= 20) break;
+  }
+  r.compaction_cycles = r.cycles;
+  r.compaction_void_ratio = e_prev;
+  // Stage 2: locking.
+  for (std::size_t i = 0; i < world.size(); ++i) world.set_velocity(world.ids()[i], {0, 0}, 0);
+  m.friction = p.lock_friction >= 0 ? p.lock_friction : saved.friction;
+  if (p.lock_local_damping >= 0) m.local_damping = p.lock_local_damping;
+  world.set_material(m);
+  quiet = 0;
+  while (r.cycles < p.max_cycles) {
+    (void)chunk();
     if ((quiet >= 3 && r.balanced) || quiet >= 20) {
       r.settled = true;
       break;
     }
   }
+  r.kinetic_energy = world.kinetic_energy();
+  // Rattlers (grains caged without contacts) keep the speed of their last
+  // knock: nothing damps a free flight. Left moving, they hit the bonded
+  // assembly or fly into a drilled cavity; the specimen is handed over at rest.
+  for (std::size_t i = 0; i < world.size(); ++i) world.set_velocity(world.ids()[i], {0, 0}, 0);
   world.set_material(saved);
   r.void_ratio = e_prev;
   r.within_tolerance = std::abs(r.void_ratio - p.target_void_ratio) <= p.tolerance;

@@ -154,11 +154,13 @@ TEST(Specimen, RingReachesTheStudysVoidRatio) {
   for (std::size_t i = 0; i < w.size(); ++i) EXPECT_GE(std::hypot(w.x()[i], w.y()[i]), 0.01);
   EXPECT_TRUE(w.events().empty());
 
-  // Frictionless compaction of the same specimen, for as many cycles, is denser.
+  // Frictionless compaction of the same specimen, for as many cycles, is
+  // denser (with no target to stop at: target 0 asks for the densest).
   World w0(WorldParams{});
   add_grains(w0, pl);
   RingBoundary b0({0, 0}, 2.85e-3);
   c.friction = 0;
+  c.target_void_ratio = 0;
   c.max_cycles = r.cycles;
   const CompactionResult r0 = compact_ring(w0, b0, c);
   std::cout << "[ measured ] ring, frictionless: void ratio " << r0.void_ratio << " after " << r0.cycles << " cycles\n";

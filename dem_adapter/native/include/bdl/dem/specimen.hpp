@@ -74,29 +74,50 @@ Placement place_in_rectangle(const PlacementParams& params, double aspect, Vec2 
 // Adds the placed grains to the world (at rest) and returns their ids.
 std::vector<std::uint32_t> add_grains(World& world, const Placement& placement);
 
+// Compaction runs in two stages, both under `stress`, in chunks of
+// `check_every` cycles:
+//  1. compaction with `friction` (and `local_damping`) until the void ratio
+//     is at or below `target_void_ratio`, or has stopped changing (the
+//     densest this friction gives: settled as below);
+//  2. locking: every grain is stopped (velocities set to zero), the friction
+//     becomes `lock_friction` and the assembly settles: the void ratio
+//     changed by less than settle_change over each of the last three check
+//     intervals and the unbalanced force ratio
+//     (World::unbalanced_force_ratio) is below max_unbalanced; or the void
+//     ratio has stayed that still for twenty intervals whatever the balance.
+//     Then every grain is stopped again: the rattlers (caged grains without
+//     contacts) keep the speed of their last knock, as nothing damps a free
+//     flight, and would hit the bonded assembly or fly into the cavity.
+// Why: frictionless polygons compact densely but never come to rest (the
+// area/chord contact law is not conservative, see the README), and a
+// frictional compaction of a large assembly jams loose in its outer layer;
+// compacting frictionless to the target and then locking the structure
+// with friction gives the target void ratio at rest. The material
+// (friction, damping) is restored at the end.
 struct CompactionParams {
   double stress = 12.5e3;          // Pa, boundary stress
-  double friction = 0.0;           // grain friction while compacting (the material's is restored after)
-  double target_void_ratio = 0.20;
+  double friction = 0.0;           // grain friction while compacting (stage 1)
+  double target_void_ratio = 0.20; // stage 1 stops when the void ratio reaches it (0: densest)
   double tolerance = 0.02;         // "near the target": |e - target| <= tolerance
-  double local_damping = -1;       // while compacting; < 0: the material's
+  double local_damping = -1;       // while compacting and locking; < 0: the material's
   double time_step_safety = 0.2;   // dt = safety * sqrt(m_min / k)
-  std::uint64_t max_cycles = 2000000;
+  std::uint64_t max_cycles = 2000000;  // both stages together
   std::uint64_t check_every = 500;  // cycles between void ratio checks (and boundary re-detection)
-  // Settled: the void ratio changed by less than settle_change over each of
-  // the last three check intervals and the unbalanced force ratio
-  // (World::unbalanced_force_ratio) is below max_unbalanced; or the void
-  // ratio has stayed that still for twenty intervals whatever the balance
-  // (frictionless polygon packings keep vibrating: see the README).
   double settle_change = 1e-3;
   double max_unbalanced = 0.05;
-  double wall_max_speed = 0.5;     // m/s, rectangle: the servo walls' speed cap
+  double wall_max_speed = 0.5;     // m/s, rectangle: the servo walls' speed cap (the longer side's pair)
+  double lock_friction = -1;       // grain friction while locking (stage 2); < 0: the material's
+  double lock_local_damping = -1;  // local damping while locking; < 0: as in stage 1
 };
 
 struct CompactionResult {
   double void_ratio = 0;
   std::uint64_t cycles = 0;
-  bool settled = false;
+  bool settled = false;           // stage 2 ended settled (not stopped by max_cycles)
+  bool reached_target = false;    // stage 1 ended at the target (not at its densest)
+  std::uint64_t compaction_cycles = 0;  // cycles of stage 1 (`cycles` counts both stages)
+  double compaction_void_ratio = 0;     // at the end of stage 1
+  double kinetic_energy = 0;      // J, World::kinetic_energy before the grains are stopped
   bool balanced = false;          // unbalanced force ratio below max_unbalanced at the end
   double unbalanced = 0;          // World::unbalanced_force_ratio at the end
   bool within_tolerance = false;  // |void_ratio - target| <= tolerance
