@@ -273,8 +273,24 @@ CompactionResult compact_rectangle(World& world, const RectangleWalls& walls, co
     world.wall(walls.index[2]).length = w;
     world.wall(walls.index[3]).length = w;
   };
-  CompactionResult r = run_compaction(world, p, lengths, [&] { return rectangle_void_ratio(world, walls); });
+  // While the walls close in at their speed cap (the loose start), equal caps
+  // would shrink both sides by the same amount, and the shorter one would
+  // jam first: the specimen would come out narrower than the placement's
+  // aspect. The caps are in proportion to the sides instead, so that the
+  // rectangle shrinks about its centre keeping its aspect.
+  auto lengths_and_caps = [&] {
+    lengths();
+    const double w = rectangle_width(world, walls), h = rectangle_height(world, walls);
+    const double side_x = w >= h ? 1.0 : w / h, side_y = h >= w ? 1.0 : h / w;
+    world.wall(walls.index[0]).max_speed = p.wall_max_speed * side_x;
+    world.wall(walls.index[1]).max_speed = p.wall_max_speed * side_x;
+    world.wall(walls.index[2]).max_speed = p.wall_max_speed * side_y;
+    world.wall(walls.index[3]).max_speed = p.wall_max_speed * side_y;
+  };
+  CompactionResult r =
+      run_compaction(world, p, lengths_and_caps, [&] { return rectangle_void_ratio(world, walls); });
   lengths();
+  for (std::size_t i : walls.index) world.wall(i).max_speed = p.wall_max_speed;
   r.width = rectangle_width(world, walls);
   r.height = rectangle_height(world, walls);
   r.area = r.width * r.height;

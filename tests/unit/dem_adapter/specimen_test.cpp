@@ -4,11 +4,12 @@
 // by pair), inside its region and within the size range; a compaction run
 // twice from the same seed is bit-identical; a ~200-grain ring compacted by
 // boundary-grain loading at 12.5 kPa settles within 0.02 of the study's void
-// ratio 0.20 (with friction 0.3 while compacting; frictionless compaction is
-// denser, as the study says); the boundary loads add up to sigma * perimeter
-// * depth; drilling removes exactly the grains whose centres lie in the
-// cavity; a rectangle compacted by four servo walls (friction 0.05) settles
-// with the walls at the compaction stress (1 %) and a dense void ratio.
+// ratio 0.20 (with friction 0.3 while compacting; frictionless compaction
+// with no target to stop at is denser, as the study says); the boundary
+// loads add up to sigma * perimeter * depth; drilling removes exactly the
+// grains whose centres lie in the cavity; a rectangle compacted by four
+// servo walls (friction 0.05) settles with the walls at the compaction
+// stress (1 %) and a dense void ratio, keeping the placement's aspect (10 %).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -186,6 +187,8 @@ TEST(Specimen, RectangleSettlesUnderServoWalls) {
   EXPECT_NEAR(r.width, rectangle_width(w, walls), 1e-15);
   EXPECT_LT(r.width, 0.85 * pl.width);
   EXPECT_LT(r.height, 0.85 * pl.height);
+  // The walls close in with speed caps in proportion to the sides.
+  EXPECT_NEAR(r.height / r.width, pl.height / pl.width, 0.1 * pl.height / pl.width);
   for (std::size_t i : walls.index) EXPECT_EQ(w.wall(i).mode, WallMode::servo);
 }
 
