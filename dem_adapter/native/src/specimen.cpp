@@ -316,19 +316,38 @@ void RingBoundary::detect(const World& world) {
   for (std::size_t i = 0; i < n; ++i)
     r_out = std::max(r_out, std::hypot(x[i] - centre_.x, y[i] - centre_.y) + world.shape(i).bounding_radius());
   sectors_ = std::max(8, static_cast<int>(std::lround(2 * kPi * r_out / sector_width_)));
-  std::vector<std::int64_t> best(static_cast<std::size_t>(sectors_), -1);
-  std::vector<double> best_r(static_cast<std::size_t>(sectors_), -1);
+  // Grains touching another grain (or bonded to one) as of the last step.
+  std::vector<char> touching(n, 0);
+  if (prefer_touching_)
+    for (const Contact& c : world.contacts()) {
+      touching[world.index_of(c.a)] = 1;
+      touching[world.index_of(c.b)] = 1;
+    }
+  // Per sector: the outermost (touching) grain, else the outermost grain. A
+  // loose grain lying outside the assembly is left unloaded: loaded, it
+  // would cross the gap at an ever higher speed and hit the assembly (with
+  // bonds, hard enough to break them).
+  const auto ns = static_cast<std::size_t>(sectors_);
+  std::vector<std::int64_t> best(ns, -1), best_loose(ns, -1);
+  std::vector<double> best_r(ns, -1), best_loose_r(ns, -1);
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = x[i] - centre_.x, dy = y[i] - centre_.y;
     const double r = std::hypot(dx, dy);
     double a = std::atan2(dy, dx);
     if (a < 0) a += 2 * kPi;
-    const auto s = std::min(static_cast<std::size_t>(sectors_ - 1), static_cast<std::size_t>(a / (2 * kPi) * sectors_));
-    if (r > best_r[s]) {
-      best_r[s] = r;
-      best[s] = static_cast<std::int64_t>(i);
+    const auto s = std::min(ns - 1, static_cast<std::size_t>(a / (2 * kPi) * sectors_));
+    auto& b = touching[i] ? best : best_loose;
+    auto& br = touching[i] ? best_r : best_loose_r;
+    if (r > br[s]) {
+      br[s] = r;
+      b[s] = static_cast<std::int64_t>(i);
     }
   }
+  for (std::size_t s = 0; s < ns; ++s)
+    if (best[s] < 0) {
+      best[s] = best_loose[s];
+      best_r[s] = best_loose_r[s];
+    }
   const double dtheta = 2 * kPi / sectors_;
   for (std::size_t s = 0; s < best.size(); ++s) {
     if (best[s] < 0) continue;
@@ -389,7 +408,10 @@ CompactionResult compact_ring(World& world, RingBoundary& boundary, const Compac
     boundary.apply(world, p.stress);
   };
   reload();
+  boundary.set_prefer_touching(false);
   CompactionResult r = run_compaction(world, p, reload, [&] { return ring_void_ratio(world, boundary); });
+  // The assembly is at rest and dense: from now on a loose grain outside it is left unloaded.
+  boundary.set_prefer_touching(true);
   reload();
   r.void_ratio = ring_void_ratio(world, boundary);
   r.within_tolerance = std::abs(r.void_ratio - p.target_void_ratio) <= p.tolerance;

@@ -147,8 +147,18 @@ class RingBoundary {
  public:
   // sector_width (m): arc length of a sector at the boundary, about one mean diameter.
   RingBoundary(Vec2 centre, double sector_width);
-  // Finds the outermost grain of each sector.
+  // Finds the outermost grain of each sector; with prefer_touching, the
+  // outermost of those touching or bonded to another grain (World::contacts
+  // of the last step), the outermost grain only where no grain of the sector
+  // touches one.
   void detect(const World& world);
+  // Off on construction and while compact_ring compacts (in a loose or
+  // vibrating assembly the outermost grains are often in flight); turned on
+  // by compact_ring once the assembly has settled, and left on. A loose
+  // grain outside a dense assembly, loaded, would cross the gap ever faster
+  // and hit it (hard enough to break bonds).
+  void set_prefer_touching(bool on) { prefer_touching_ = on; }
+  bool prefer_touching() const { return prefer_touching_; }
   // Sets the external force of every grain: sigma * share * depth towards the
   // centre for the boundary grains, zero for the others (torques untouched).
   void apply(World& world, double stress) const;
@@ -162,6 +172,7 @@ class RingBoundary {
   Vec2 centre_;
   double sector_width_;
   int sectors_ = 0;
+  bool prefer_touching_ = false;
   std::vector<std::uint32_t> ids_;
   std::vector<double> share_;
 };
