@@ -22,3 +22,10 @@ target_compile_definitions(biaxial_validation_tests PRIVATE
 add_dependencies(biaxial_validation_tests orchestrator dem_adapter)
 gtest_discover_tests(biaxial_validation_tests TEST_PREFIX "validation.biaxial." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 300)
+
+# The native DEM's specimen preparation (placement, compaction, bonding,
+# drilling, hold) on a reduced ring and rectangle, in-process.
+add_executable(dem_specimen_validation_tests ring_specimen_test.cpp)
+target_link_libraries(dem_specimen_validation_tests PRIVATE bdl::dem_native GTest::gtest_main bdl::warnings)
+gtest_discover_tests(dem_specimen_validation_tests TEST_PREFIX "validation.dem." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 300)
