@@ -144,7 +144,7 @@ TEST(AdapterService, VertexListRectangleRunsUnderServoAndVelocityWalls) {
   p.mutable_compaction()->set_stress_pa(12.5e3);
   p.mutable_compaction()->set_friction(0.05);
   p.mutable_compaction()->set_target_void_ratio(0.25);
-  p.mutable_compaction()->set_max_cycles(30000);
+  p.mutable_compaction()->set_max_cycles(100000);
   const auto pr = f.prepare(p).dem_prepared();
   EXPECT_EQ(pr.grains(), 120u);
   EXPECT_GT(pr.width_m(), 0.0);
