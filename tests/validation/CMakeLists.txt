@@ -49,3 +49,10 @@ target_compile_definitions(sand_production_validation_tests PRIVATE
 add_dependencies(sand_production_validation_tests orchestrator lbm_server dem_adapter)
 gtest_discover_tests(sand_production_validation_tests TEST_PREFIX "validation.sand_production." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 600)
+
+# The native DEM's specimen preparation (placement, compaction, bonding,
+# drilling, hold) on a reduced ring and rectangle, in-process.
+add_executable(dem_specimen_validation_tests ring_specimen_test.cpp)
+target_link_libraries(dem_specimen_validation_tests PRIVATE bdl::dem_native GTest::gtest_main bdl::warnings)
+gtest_discover_tests(dem_specimen_validation_tests TEST_PREFIX "validation.dem." DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 300)

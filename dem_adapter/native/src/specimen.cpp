@@ -97,14 +97,21 @@ double solid_area(const World& world) {
   return a;
 }
 
-// The loop shared by both boundaries: chunks of check_every steps until the
-// void ratio has settled.
+// The loop shared by both boundaries, in two stages of chunks of
+// check_every steps (before_chunk runs before each chunk):
+//  1. compaction, with the compaction friction and damping, until the void
+//     ratio reaches the target or stops changing (the densest this friction
+//     gives);
+//  2. locking: the grains are stopped, the friction is raised to the lock
+//     friction and the assembly settles under the same boundary stress until
+//     the void ratio is still and the forces balance.
 template <class BeforeChunk, class VoidRatio>
 CompactionResult run_compaction(World& world, const CompactionParams& p, BeforeChunk before_chunk,
                                 VoidRatio void_ratio) {
   if (!(p.stress > 0)) throw std::invalid_argument("compaction: stress must be > 0");
   if (p.check_every == 0) throw std::invalid_argument("compaction: check_every must be > 0");
   if (world.size() == 0) throw std::invalid_argument("compaction: no grains");
+  if (p.friction < 0) throw std::invalid_argument("compaction: friction must be >= 0");
   const MaterialParams saved = world.params().material;
   MaterialParams m = saved;
   m.friction = p.friction;
@@ -114,7 +121,8 @@ CompactionResult run_compaction(World& world, const CompactionParams& p, BeforeC
   CompactionResult r;
   double e_prev = void_ratio();
   int quiet = 0;
-  while (r.cycles < p.max_cycles) {
+  // A chunk of steps; updates e_prev, quiet and the balance.
+  auto chunk = [&] {
     before_chunk();
     for (std::uint64_t k = 0; k < p.check_every; ++k) world.step(dt);
     r.cycles += p.check_every;
@@ -123,11 +131,37 @@ CompactionResult run_compaction(World& world, const CompactionParams& p, BeforeC
     quiet = std::abs(e - e_prev) < p.settle_change ? quiet + 1 : 0;
     e_prev = e;
     r.balanced = r.unbalanced < p.max_unbalanced;
+    return e;
+  };
+  // Stage 1: compaction.
+  while (r.cycles < p.max_cycles) {
+    const double e = chunk();
+    if (e <= p.target_void_ratio) {
+      r.reached_target = true;
+      break;
+    }
+    if ((quiet >= 3 && r.balanced) || quiet >= 20) break;
+  }
+  r.compaction_cycles = r.cycles;
+  r.compaction_void_ratio = e_prev;
+  // Stage 2: locking.
+  for (std::size_t i = 0; i < world.size(); ++i) world.set_velocity(world.ids()[i], {0, 0}, 0);
+  m.friction = p.lock_friction >= 0 ? p.lock_friction : saved.friction;
+  if (p.lock_local_damping >= 0) m.local_damping = p.lock_local_damping;
+  world.set_material(m);
+  quiet = 0;
+  while (r.cycles < p.max_cycles) {
+    (void)chunk();
     if ((quiet >= 3 && r.balanced) || quiet >= 20) {
       r.settled = true;
       break;
     }
   }
+  r.kinetic_energy = world.kinetic_energy();
+  // Rattlers (grains caged without contacts) keep the speed of their last
+  // knock: nothing damps a free flight. Left moving, they hit the bonded
+  // assembly or fly into a drilled cavity; the specimen is handed over at rest.
+  for (std::size_t i = 0; i < world.size(); ++i) world.set_velocity(world.ids()[i], {0, 0}, 0);
   world.set_material(saved);
   r.void_ratio = e_prev;
   r.within_tolerance = std::abs(r.void_ratio - p.target_void_ratio) <= p.tolerance;
@@ -239,8 +273,24 @@ CompactionResult compact_rectangle(World& world, const RectangleWalls& walls, co
     world.wall(walls.index[2]).length = w;
     world.wall(walls.index[3]).length = w;
   };
-  CompactionResult r = run_compaction(world, p, lengths, [&] { return rectangle_void_ratio(world, walls); });
+  // While the walls close in at their speed cap (the loose start), equal caps
+  // would shrink both sides by the same amount, and the shorter one would
+  // jam first: the specimen would come out narrower than the placement's
+  // aspect. The caps are in proportion to the sides instead, so that the
+  // rectangle shrinks about its centre keeping its aspect.
+  auto lengths_and_caps = [&] {
+    lengths();
+    const double w = rectangle_width(world, walls), h = rectangle_height(world, walls);
+    const double side_x = w >= h ? 1.0 : w / h, side_y = h >= w ? 1.0 : h / w;
+    world.wall(walls.index[0]).max_speed = p.wall_max_speed * side_x;
+    world.wall(walls.index[1]).max_speed = p.wall_max_speed * side_x;
+    world.wall(walls.index[2]).max_speed = p.wall_max_speed * side_y;
+    world.wall(walls.index[3]).max_speed = p.wall_max_speed * side_y;
+  };
+  CompactionResult r =
+      run_compaction(world, p, lengths_and_caps, [&] { return rectangle_void_ratio(world, walls); });
   lengths();
+  for (std::size_t i : walls.index) world.wall(i).max_speed = p.wall_max_speed;
   r.width = rectangle_width(world, walls);
   r.height = rectangle_height(world, walls);
   r.area = r.width * r.height;
@@ -266,19 +316,38 @@ void RingBoundary::detect(const World& world) {
   for (std::size_t i = 0; i < n; ++i)
     r_out = std::max(r_out, std::hypot(x[i] - centre_.x, y[i] - centre_.y) + world.shape(i).bounding_radius());
   sectors_ = std::max(8, static_cast<int>(std::lround(2 * kPi * r_out / sector_width_)));
-  std::vector<std::int64_t> best(static_cast<std::size_t>(sectors_), -1);
-  std::vector<double> best_r(static_cast<std::size_t>(sectors_), -1);
+  // Grains touching another grain (or bonded to one) as of the last step.
+  std::vector<char> touching(n, 0);
+  if (prefer_touching_)
+    for (const Contact& c : world.contacts()) {
+      touching[world.index_of(c.a)] = 1;
+      touching[world.index_of(c.b)] = 1;
+    }
+  // Per sector: the outermost (touching) grain, else the outermost grain. A
+  // loose grain lying outside the assembly is left unloaded: loaded, it
+  // would cross the gap at an ever higher speed and hit the assembly (with
+  // bonds, hard enough to break them).
+  const auto ns = static_cast<std::size_t>(sectors_);
+  std::vector<std::int64_t> best(ns, -1), best_loose(ns, -1);
+  std::vector<double> best_r(ns, -1), best_loose_r(ns, -1);
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = x[i] - centre_.x, dy = y[i] - centre_.y;
     const double r = std::hypot(dx, dy);
     double a = std::atan2(dy, dx);
     if (a < 0) a += 2 * kPi;
-    const auto s = std::min(static_cast<std::size_t>(sectors_ - 1), static_cast<std::size_t>(a / (2 * kPi) * sectors_));
-    if (r > best_r[s]) {
-      best_r[s] = r;
-      best[s] = static_cast<std::int64_t>(i);
+    const auto s = std::min(ns - 1, static_cast<std::size_t>(a / (2 * kPi) * sectors_));
+    auto& b = touching[i] ? best : best_loose;
+    auto& br = touching[i] ? best_r : best_loose_r;
+    if (r > br[s]) {
+      br[s] = r;
+      b[s] = static_cast<std::int64_t>(i);
     }
   }
+  for (std::size_t s = 0; s < ns; ++s)
+    if (best[s] < 0) {
+      best[s] = best_loose[s];
+      best_r[s] = best_loose_r[s];
+    }
   const double dtheta = 2 * kPi / sectors_;
   for (std::size_t s = 0; s < best.size(); ++s) {
     if (best[s] < 0) continue;
@@ -339,7 +408,10 @@ CompactionResult compact_ring(World& world, RingBoundary& boundary, const Compac
     boundary.apply(world, p.stress);
   };
   reload();
+  boundary.set_prefer_touching(false);
   CompactionResult r = run_compaction(world, p, reload, [&] { return ring_void_ratio(world, boundary); });
+  // The assembly is at rest and dense: from now on a loose grain outside it is left unloaded.
+  boundary.set_prefer_touching(true);
   reload();
   r.void_ratio = ring_void_ratio(world, boundary);
   r.within_tolerance = std::abs(r.void_ratio - p.target_void_ratio) <= p.tolerance;
