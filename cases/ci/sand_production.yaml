@@ -32,7 +32,7 @@ schedule:
   confining_stress: [50e3, 200e3, 400e3]   # Pa
   cycles_per_stage: 20000
   pressure_ramp: [0, 1.5e3, 3.0e3]         # Pa, outer minus inner: half the study's, the ring is half as thick
-  stop_at_catastrophic: false
+  stop_at_catastrophic: true
 output:
   dir: results/ci_sand_production
   every: 2000

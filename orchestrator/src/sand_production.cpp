@@ -178,12 +178,16 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     st.stress = sigma;
     st.per_segment.assign(segments, 0);
     v1::DemStatus status;
-    for (std::size_t k = 0; k < segments; ++k) {
+    // Production past produced_fraction makes this stage catastrophic at
+    // once; with stop_at_catastrophic the run ends there, mid-stage, rather
+    // than driving a collapsing ring on (grains at metres per second).
+    bool stop_now = false;
+    for (std::size_t k = 0; k < segments && !stop_now; ++k) {
       const double dp = sch.pressure_ramp_pa[k];
       lbm.set_pressure("outer", dp);
       // Equal shares; the last segment takes what the division leaves.
       const std::uint64_t share = per_stage / segments + (k + 1 == segments ? per_stage % segments : 0);
-      for (std::uint64_t left = share; left > 0;) {
+      for (std::uint64_t left = share; left > 0 && !stop_now;) {
         // Erosion is checked every kErodeEvery cycles (a grain left in the
         // cavity longer would gather speed there); rows every output.every.
         std::uint64_t chunk = std::min({every, left, kErodeEvery});
@@ -215,6 +219,11 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           produced_total += inside.size();
           st.produced += inside.size();
           st.per_segment[k] += inside.size();
+        }
+        if (sch.stop_at_catastrophic &&
+            static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling)) {
+          stop_now = true;
+          left = 0;  // the row below is written, then the stage ends
         }
         for (int e = 0; e < status.event_cycle_size(); ++e) {
           events.row_text({std::to_string(status.event_cycle(e)), "bond_broken", std::to_string(status.event_grain(e)),
@@ -276,7 +285,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     spdlog::info("stage {} ({:.0f} kPa): {} produced ({} in all), mean stress {:.4g} Pa (relaxation {:.3f}), {}",
                  s + 1, sigma / 1e3, st.produced, produced_total, st.mean_stress, st.relaxation, st.type);
     if (!initiation && st.produced > 0) initiation = sigma;
-    const bool cat_now = static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling) ||
+    const bool cat_now = stop_now ||
+                         static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling) ||
                          st.relaxation > cat.stress_relaxation;
     stages.push_back(st);
     if (cat_now && !catastrophic) {

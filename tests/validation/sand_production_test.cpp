@@ -14,14 +14,17 @@
 //    (r_tensile < r_shear, B1);
 // and bookkeeping that must hold exactly: the grains left plus the produced
 // ones are the grains present after drilling.
-// These are orderings, not tolerances; at 400 grains they hold by clear
-// margins in this build (unbonded 22 against 6; 12 mm 69 against 21 by
-// 50 kPa; r_tensile 17.0 mm against r_shear 21.9 mm). The ordering of
-// unbonded against the weakest bonds (B1, 50 N) does not hold at this size
-// (22 against 24) and is not checked.
+// These are orderings, not tolerances. At 400 grains this build measures
+// unbonded 15 against B2 7 over the three stages, 39 against 28 by the end
+// of 50 kPa for the 12 mm and 8 mm cavities (the 12 mm ring turns
+// catastrophic in that stage: more than 10 % produced, the run stops), and
+// r_tensile 16.8 mm against r_shear 22.2 mm. Unbonded against the weakest
+// bonds (B1, 50 N) is not checked: at this size the two produce about as
+// much (the 50 N bonds near the cavity break while drilled and loaded).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -70,10 +73,12 @@ void expect_growing(const nlohmann::json& s, const char* what) {
 TEST(SandProduction, UnbondedProducesMoreThanBonded) {
   const auto u = run_case("U", "--set dem.bond=null");
   const auto b2 = run_case("B2", "--set 'dem.bond={tensile_strength: 500, shear_strength: 500}'");
-  std::printf("produced: unbonded %llu, B2 %llu\n",
-              static_cast<unsigned long long>(u.at("produced_total").get<std::uint64_t>()),
-              static_cast<unsigned long long>(b2.at("produced_total").get<std::uint64_t>()));
-  EXPECT_GT(u.at("produced_total").get<std::uint64_t>(), b2.at("produced_total").get<std::uint64_t>());
+  // Over the stages both ran (a catastrophic stage ends a run early).
+  const std::size_t m = std::min(u.at("stages").size(), b2.at("stages").size());
+  const std::uint64_t pu = produced_by_stage(u, m), pb = produced_by_stage(b2, m);
+  std::printf("produced over %zu stage(s): unbonded %llu, B2 %llu\n", m, static_cast<unsigned long long>(pu),
+              static_cast<unsigned long long>(pb));
+  EXPECT_GT(pu, pb);
   expect_conserved(u, "unbonded");
   expect_conserved(b2, "B2");
   expect_growing(u, "unbonded");
@@ -82,7 +87,7 @@ TEST(SandProduction, UnbondedProducesMoreThanBonded) {
 
 TEST(SandProduction, LargerCavityProducesMoreAndTensileBreaksLieNearer) {
   const auto b1 = run_case("B1", "");
-  const auto wide = run_case("B1c12", "--set dem.specimen.cavity_diameter=0.012 --set schedule.stop_at_catastrophic=true");
+  const auto wide = run_case("B1c12", "--set dem.specimen.cavity_diameter=0.012");
   const std::uint64_t small = produced_by_stage(b1, 2), large = produced_by_stage(wide, 2);
   std::printf("produced by the end of 50 kPa: 8 mm %llu, 12 mm %llu\n", static_cast<unsigned long long>(small),
               static_cast<unsigned long long>(large));
