@@ -21,7 +21,7 @@ dem:
   specimen:
     outer_radius: 0.060
     cavity_diameter: 0.015
-    compaction: {stress: 12.5e3, friction: 0.3, target_void_ratio: 0.20}   # friction: see dem_adapter/README.md
+    compaction: {stress: 12.5e3, friction: 0.0, target_void_ratio: 0.20}
 lbm:
   spacing: 2.0e-4          # m
   tau: 0.521
