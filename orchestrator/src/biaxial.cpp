@@ -356,6 +356,14 @@ void run_biaxial(const Case& c, DemLink& dem, const RunFolder& folder, json& sum
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t done = 0;
   const v1::DemLoad load = compression_load(side_stress, v);
+  ParticleSnapshots particles(folder, c.output.snapshot_every);
+  v1::DemState snapshot;
+  const auto snap = [&](std::uint64_t cycle) {
+    if (!particles.due(cycle)) return;
+    dem.state(snapshot, /*outlines=*/true);
+    particles.write(snapshot);
+  };
+  snap(st.cycle());  // the specimen at the start of compression
   while (done < compression_cycles) {
     const std::uint64_t n = std::min(every, compression_cycles - done);
     st = dem.run(n, load, dt);
@@ -363,6 +371,7 @@ void run_biaxial(const Case& c, DemLink& dem, const RunFolder& folder, json& sum
     check_finite(st);
     add_row(st);
     record(st, side_stress);
+    snap(st.cycle());
     summary["steps"] = st.cycle();  // DEM cycles so far, preparation included
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cps = elapsed > 0 ? static_cast<double>(done) / elapsed : 0;

@@ -78,9 +78,9 @@ void DemLink::remove(const std::vector<std::uint32_t>& ids) {
   if (!reply_.has_ack()) throw RunError("dem_adapter answered the removal with something else");
 }
 
-void DemLink::state(v1::DemState& out) {
+void DemLink::state(v1::DemState& out, bool outlines) {
   v1::Request req;
-  req.mutable_dem_state();
+  req.mutable_dem_state()->set_outlines(outlines);
   link_.call("DEM state request", req, reply_);
   if (!reply_.has_dem_state()) throw RunError("dem_adapter answered the state request with something else");
   out.Swap(reply_.mutable_dem_state());

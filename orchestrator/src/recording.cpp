@@ -158,6 +158,71 @@ void write_fluid_vti(const std::string& path, const bdl::v1::FieldReply& f) {
   if (!file) throw std::runtime_error("cannot write " + path);
 }
 
+void write_particles_vtp(const std::string& path, const bdl::v1::DemState& st) {
+  const int n = st.id_size();
+  if (st.outline_offset_size() != n + 1 || st.radius_size() != n)
+    throw std::runtime_error("write_particles_vtp: the state has no outlines (ask for them)");
+  constexpr int kDiscSides = 24;  // a disc is drawn as a 24-gon
+  std::ostringstream pts, conn, offs;
+  std::size_t points = 0;
+  for (int k = 0; k < n; ++k) {
+    const auto a = st.outline_offset(k), b = st.outline_offset(k + 1);
+    if (b > a) {
+      for (auto q = a; q < b; ++q) {
+        pts << format_number(st.outline_x(static_cast<int>(q))) << ' ' << format_number(st.outline_y(static_cast<int>(q)))
+            << " 0\n";
+        conn << points++ << ' ';
+      }
+    } else {
+      const double r = st.radius(k);
+      for (int j = 0; j < kDiscSides; ++j) {
+        const double t = st.angle(k) + 2 * 3.14159265358979323846 * j / kDiscSides;
+        pts << format_number(st.x(k) + r * std::cos(t)) << ' ' << format_number(st.y(k) + r * std::sin(t)) << " 0\n";
+        conn << points++ << ' ';
+      }
+    }
+    offs << points << ' ';
+  }
+  std::ostringstream out;
+  out << "<?xml version=\"1.0\"?>\n"
+      << "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <PolyData>\n"
+      << "    <Piece NumberOfPoints=\"" << points << "\" NumberOfPolys=\"" << n << "\">\n"
+      << "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
+      << pts.str() << "        </DataArray>\n      </Points>\n"
+      << "      <Polys>\n        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n" << conn.str()
+      << "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n"
+      << offs.str() << "\n        </DataArray>\n      </Polys>\n"
+      << "      <CellData Scalars=\"broken_bond_fraction\" Vectors=\"velocity\">\n";
+  out << "        <DataArray type=\"UInt32\" Name=\"id\" format=\"ascii\">\n";
+  for (int k = 0; k < n; ++k) out << st.id(k) << ' ';
+  out << "\n        </DataArray>\n";
+  write_array(out, "velocity", 3, st.vx(), &st.vy());
+  write_array(out, "angular_velocity", 1, st.omega());
+  write_array(out, "broken_bond_fraction", 1, st.broken_bond_fraction());
+  out << "      </CellData>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+  std::ofstream file(path, std::ios::trunc);
+  if (!file) throw std::runtime_error("cannot write " + path);
+  file << out.str();
+  if (!file) throw std::runtime_error("cannot write " + path);
+}
+
+ParticleSnapshots::ParticleSnapshots(const RunFolder& folder, std::int64_t every)
+    : dir_(folder.path("vtk")), every_(static_cast<std::uint64_t>(std::max<std::int64_t>(0, every))) {
+  if (every_ > 0) {
+    fs::create_directories(dir_);
+    pvd_ = std::make_unique<PvdCollection>((fs::path(dir_) / "particles.pvd").string());
+  }
+}
+
+void ParticleSnapshots::write(const bdl::v1::DemState& state) {
+  if (!pvd_) return;
+  char name[48];
+  std::snprintf(name, sizeof name, "particles_%010llu.vtp", static_cast<unsigned long long>(state.cycle()));
+  write_particles_vtp((fs::path(dir_) / name).string(), state);
+  pvd_->add(state.time_s(), name);
+  next_ = state.cycle() + every_;
+}
+
 void PvdCollection::add(double time_s, const std::string& relative_file) {
   entries_.emplace_back(time_s, relative_file);
   std::ostringstream out;

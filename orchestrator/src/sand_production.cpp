@@ -142,6 +142,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   CsvWriter events(folder.path("events.csv"), events_columns());
   std::filesystem::create_directories(folder.path("vtk"));
   PvdCollection pvd(folder.path("vtk/fluid.pvd"));
+  ParticleSnapshots particles(folder, c.output.snapshot_every);
+  v1::DemState snapshot;
 
   const std::size_t segments = sch.pressure_ramp_pa.size();
   const auto per_stage = static_cast<std::uint64_t>(sch.cycles_per_stage);
@@ -160,6 +162,30 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   std::vector<std::uint32_t> inside;
   std::uint64_t grains_now = after_drilling;
 
+  // The summary as of now: a run that fails later keeps its finished stages.
+  const auto publish = [&] {
+    json js = json::array();
+    for (const auto& st : stages) {
+      json j;
+      j["stress"] = st.stress;
+      j["produced"] = st.produced;
+      j["produced_per_segment"] = st.per_segment;
+      j["mean_stress"] = st.mean_stress;
+      j["stress_relaxation"] = st.relaxation;
+      j["r_tensile"] = st.r_tensile;
+      j["r_shear"] = st.r_shear;
+      j["sanding_type"] = st.type;
+      js.push_back(j);
+    }
+    summary["initiation_stress"] = initiation ? json(*initiation) : json(nullptr);
+    summary["catastrophic_stress"] = catastrophic ? json(*catastrophic) : json(nullptr);
+    summary["produced_total"] = produced_total;
+    // Counted by dem_adapter, not derived: remaining + produced = after drilling.
+    dem.state(state);
+    grains_now = static_cast<std::uint64_t>(state.id_size());
+    summary["grains_remaining"] = grains_now;
+    summary["stages"] = js;
+  };
   double previous_sigma = c.dem.specimen.compaction.stress_pa;
   std::uint64_t last_row = 0;
   bool mach_warned = false;
@@ -238,7 +264,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
         }
         if (status.max_mach() > 0.3)
           throw RunError("the Mach number reached " + format_number(status.max_mach()) + " at cycle " +
-                         std::to_string(status.cycle()) + ": the lattice cannot carry this flow");
+                         std::to_string(status.cycle()) + " (stage " + std::to_string(s + 1) + ", " +
+                         std::to_string(produced_total) + " grains produced): the lattice cannot carry this flow");
         // Bond breaks are reported (above) at every check; a row only every output.every.
         if (status.cycle() - last_row < every && left > 0) continue;
         last_row = status.cycle();
@@ -267,6 +294,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           pvd.add(status.time_s(), name);
           next_snapshot += snapshot_every;
         }
+        if (particles.due(status.cycle())) {
+          dem.state(snapshot, /*outlines=*/true);
+          particles.write(snapshot);
+        }
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
         progress.update(fmt::format("sand production: stage {}/{} ({:.0f} kPa), dp {:.0f} Pa, cycle {}/{}, "
@@ -289,35 +320,17 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
                          static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling) ||
                          st.relaxation > cat.stress_relaxation;
     stages.push_back(st);
+    publish();
     if (cat_now && !catastrophic) {
       catastrophic = sigma;
+      publish();
       spdlog::info("catastrophic sanding at {:.0f} kPa", sigma / 1e3);
       if (sch.stop_at_catastrophic) break;
     }
   }
   progress.done();
 
-  json js = json::array();
-  for (const auto& st : stages) {
-    json j;
-    j["stress"] = st.stress;
-    j["produced"] = st.produced;
-    j["produced_per_segment"] = st.per_segment;
-    j["mean_stress"] = st.mean_stress;
-    j["stress_relaxation"] = st.relaxation;
-    j["r_tensile"] = st.r_tensile;
-    j["r_shear"] = st.r_shear;
-    j["sanding_type"] = st.type;
-    js.push_back(j);
-  }
-  summary["initiation_stress"] = initiation ? json(*initiation) : json(nullptr);
-  summary["catastrophic_stress"] = catastrophic ? json(*catastrophic) : json(nullptr);
-  summary["produced_total"] = produced_total;
-  // Counted by dem_adapter, not derived: remaining + produced = after drilling.
-  dem.state(state);
-  grains_now = static_cast<std::uint64_t>(state.id_size());
-  summary["grains_remaining"] = grains_now;
-  summary["stages"] = js;
+  publish();
   summary["cycles"] = done;
   summary["numerics"]["max_mach"] = max_mach;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

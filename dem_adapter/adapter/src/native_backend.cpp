@@ -450,6 +450,20 @@ void NativeBackend::state(State& out) const {
   }
 }
 
+void NativeBackend::outlines(std::vector<std::uint32_t>& offset, std::vector<Point>& points,
+                             std::vector<double>& radius) const {
+  const dem::World& w = impl_->need_world();
+  offset.assign(1, 0);
+  points.clear();
+  radius.clear();
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    const dem::Shape& sh = w.shape(k);
+    radius.push_back(sh.is_disc() ? sh.radius() : 0.0);
+    for (const auto& v : w.world_vertices(k)) points.push_back({v.x, v.y});
+    offset.push_back(static_cast<std::uint32_t>(points.size()));
+  }
+}
+
 void NativeBackend::remove(const std::vector<std::uint32_t>& ids) {
   dem::World& w = impl_->need_world();
   std::vector<std::uint32_t> v = ids;

@@ -208,7 +208,7 @@ bool Service::handle(const v1::Request& request, v1::Reply& reply) {
     case R::kConfigureDem: configure(request.configure_dem(), reply); return true;
     case R::kPrepareDem: prepare(request.prepare_dem(), reply); return true;
     case R::kRunDem: run(request.run_dem(), reply); return true;
-    case R::kDemState: state(reply); return true;
+    case R::kDemState: state(request.dem_state().outlines(), reply); return true;
     case R::kRemoveGrains: remove(request.remove_grains(), reply); return true;
     case R::kCoupleDem: couple(request.couple_dem(), reply); return true;
     case R::kShutdown:
@@ -466,7 +466,7 @@ void Service::exchange(const Load& load, bool frozen) {
   c.dem_wall += std::chrono::duration<double>(t2 - t1).count();
 }
 
-void Service::state(v1::Reply& reply) {
+void Service::state(bool outlines, v1::Reply& reply) {
   guarded([&] {
     backend_->state(state_);
     return 0;
@@ -483,6 +483,25 @@ void Service::state(v1::Reply& reply) {
   out->mutable_omega()->Assign(state_.omega.begin(), state_.omega.end());
   out->mutable_broken_bond_fraction()->Assign(state_.broken_bond_fraction.begin(),
                                               state_.broken_bond_fraction.end());
+  out->clear_outline_offset();
+  out->clear_outline_x();
+  out->clear_outline_y();
+  out->clear_radius();
+  if (outlines) {
+    std::vector<std::uint32_t> offset;
+    std::vector<Point> points;
+    std::vector<double> radius;
+    guarded([&] {
+      backend_->outlines(offset, points, radius);
+      return 0;
+    });
+    out->mutable_outline_offset()->Assign(offset.begin(), offset.end());
+    for (const Point& q : points) {
+      out->add_outline_x(q.x);
+      out->add_outline_y(q.y);
+    }
+    out->mutable_radius()->Assign(radius.begin(), radius.end());
+  }
 }
 
 void Service::remove(const v1::RemoveGrains& wire, v1::Reply& reply) {

@@ -9,6 +9,7 @@ add_executable(orchestrator_unit_tests
   poiseuille_test.cpp
   run_test.cpp
   permeability_test.cpp
+  recording_test.cpp
   sand_production_test.cpp
   sedimentation_test.cpp)
 target_link_libraries(orchestrator_unit_tests PRIVATE bdl::orchestrator bdl::test_support GTest::gtest_main bdl::warnings)

@@ -41,7 +41,8 @@ class DemLink {
   // `cycles` DEM steps under `load` (time_step 0: dt_dem0); cycles 0 = status only.
   bdl::v1::DemStatus run(std::uint64_t cycles, const bdl::v1::DemLoad& load, double time_step_s = 0);
   bdl::v1::DemStatus status() { return run(0, bdl::v1::DemLoad{}); }
-  void state(bdl::v1::DemState& out);
+  // outlines: with each grain's outline (for write_particles_vtp).
+  void state(bdl::v1::DemState& out, bool outlines = false);
 
   // Connects dem_adapter to the lbm_server at `lbm_endpoint` (configured,
   // with time step dt_lb) for the data plane; it registers every grain.

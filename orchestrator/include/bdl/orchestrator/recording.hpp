@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,6 +69,11 @@ std::string format_number(double v);
 // the cell centres: density, pressure, velocity, solid_fraction.
 void write_fluid_vti(const std::string& path, const bdl::v1::FieldReply& field);
 
+// ParaView polygon data (.vtp, ASCII) of the grains of a DemState asked
+// with outlines: one polygon per grain (a disc as a 24-gon), cell data id,
+// velocity, angular_velocity, broken_bond_fraction.
+void write_particles_vtp(const std::string& path, const bdl::v1::DemState& state);
+
 // A .pvd collection: one entry per snapshot, rewritten whole at every add.
 class PvdCollection {
  public:
@@ -78,5 +84,21 @@ class PvdCollection {
   std::string path_;
   std::vector<std::pair<double, std::string>> entries_;
 };
+
+// Particle snapshots every `every` DEM cycles (0 = none): vtk/particles_
+// <cycle>.vtp, listed in vtk/particles.pvd. The caller asks dem_adapter for a
+// state with outlines when due() says so.
+class ParticleSnapshots {
+ public:
+  ParticleSnapshots(const RunFolder& folder, std::int64_t every);
+  bool due(std::uint64_t cycle) const { return every_ > 0 && cycle >= next_; }
+  void write(const bdl::v1::DemState& state);
+
+ private:
+  std::string dir_;
+  std::uint64_t every_, next_ = 0;
+  std::unique_ptr<PvdCollection> pvd_;
+};
+
 
 }  // namespace bdl::orchestrator

@@ -178,6 +178,10 @@ class Backend {
   virtual void run(std::uint64_t cycles, const Load& load, double time_step) = 0;
   // Fills `out` (reused, so that steady queries do not reallocate).
   virtual void state(State& out) const = 0;
+  // Each live grain's outline in the lab frame, ascending id: polygon k is
+  // points[offset[k] .. offset[k + 1]); a disc has none and radius[k] > 0.
+  virtual void outlines(std::vector<std::uint32_t>& offset, std::vector<Point>& points,
+                        std::vector<double>& radius) const = 0;
   // Throws std::invalid_argument, removing nothing, if an id is unknown.
   virtual void remove(const std::vector<std::uint32_t>& ids) = 0;
   // The diagnostics now; hands over the bond-break events since the last call.

@@ -18,6 +18,8 @@ class NativeBackend final : public Backend {
   Prepared prepare(const PrepareSpec& spec) override;
   void run(std::uint64_t cycles, const Load& load, double time_step) override;
   void state(State& out) const override;
+  void outlines(std::vector<std::uint32_t>& offset, std::vector<Point>& points,
+                std::vector<double>& radius) const override;
   void remove(const std::vector<std::uint32_t>& ids) override;
   Status status() override;
   void shapes(std::vector<GrainShape>& out) const override;

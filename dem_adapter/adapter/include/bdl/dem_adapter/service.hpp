@@ -39,7 +39,7 @@ class Service {
   void configure(const v1::DemConfig& config, v1::Reply& reply);
   void prepare(const v1::DemPrepare& prepare, v1::Reply& reply);
   void run(const v1::DemRun& run, v1::Reply& reply);
-  void state(v1::Reply& reply);
+  void state(bool outlines, v1::Reply& reply);
   void remove(const v1::RemoveGrains& remove, v1::Reply& reply);
   void couple(const v1::DemCouple& couple, v1::Reply& reply);
   // One coupling exchange: poses out, forces in, n_sub DEM steps (none

@@ -1,0 +1,85 @@
+// The particle snapshot writer: a DemState with outlines becomes a VTK
+// PolyData file whose polygons have the grains' areas (a square given by its
+// corners; a disc drawn as a 24-gon, area 12 r^2 sin(pi / 12)), one cell per
+// grain with its id, and a state without outlines is refused.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <regex>
+#include <sstream>
+
+#include "bdl/orchestrator/recording.hpp"
+#include "bdl/test/files.hpp"
+
+namespace bdl::orchestrator {
+namespace {
+
+std::vector<double> numbers_in(const std::string& text, const std::string& array) {
+  const std::regex re("Name=\"" + array + "\"[^>]*>([^<]*)<");
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(text, m, re)) << array;
+  std::istringstream in(m[1]);
+  std::vector<double> out;
+  for (double v; in >> v;) out.push_back(v);
+  return out;
+}
+
+TEST(Recording, ParticleSnapshotsHaveTheGrainsAreas) {
+  test::TempDir tmp("bdl-vtp");
+  v1::DemState s;
+  s.add_id(4);
+  s.add_id(9);
+  for (int k = 0; k < 2; ++k) {
+    s.add_vx(0.1 * k);
+    s.add_vy(0.0);
+    s.add_omega(0.0);
+    s.add_angle(0.3);
+    s.add_broken_bond_fraction(0.5 * k);
+  }
+  s.add_x(0.5);
+  s.add_y(0.5);
+  s.add_x(3.0);
+  s.add_y(1.0);
+  // Grain 4: the unit square; grain 9: a disc of radius 0.5.
+  for (auto [x, y] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
+    s.add_outline_x(x);
+    s.add_outline_y(y);
+  }
+  s.add_outline_offset(0);
+  s.add_outline_offset(4);
+  s.add_outline_offset(4);
+  s.add_radius(0.0);
+  s.add_radius(0.5);
+  const std::string path = (tmp.path() / "p.vtp").string();
+  write_particles_vtp(path, s);
+  const std::string text = test::slurp(path);
+  EXPECT_NE(text.find("NumberOfPolys=\"2\""), std::string::npos);
+  EXPECT_NE(text.find("NumberOfPoints=\"28\""), std::string::npos);
+  std::regex pts_re("<Points>\\s*<DataArray[^>]*>([^<]*)<");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, pts_re));
+  std::istringstream in(m[1]);
+  std::vector<double> p;
+  for (double v; in >> v;) p.push_back(v);
+  ASSERT_EQ(p.size(), 28u * 3);
+  const auto offsets = numbers_in(text, "offsets");
+  ASSERT_EQ(offsets, (std::vector<double>{4, 28}));
+  const auto area = [&](std::size_t a, std::size_t b) {
+    double s2 = 0;
+    for (std::size_t i = a; i < b; ++i) {
+      const std::size_t j = i + 1 < b ? i + 1 : a;
+      s2 += p[3 * i] * p[3 * j + 1] - p[3 * j] * p[3 * i + 1];
+    }
+    return 0.5 * s2;
+  };
+  EXPECT_NEAR(area(0, 4), 1.0, 1e-12);
+  EXPECT_NEAR(area(4, 28), 12 * 0.25 * std::sin(std::numbers::pi / 12), 1e-9);
+  EXPECT_EQ(numbers_in(text, "id"), (std::vector<double>{4, 9}));
+  EXPECT_EQ(numbers_in(text, "broken_bond_fraction"), (std::vector<double>{0, 0.5}));
+  s.clear_outline_offset();
+  EXPECT_THROW(write_particles_vtp(path, s), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace bdl::orchestrator
