@@ -325,6 +325,136 @@ def plot_timeseries(run: Run) -> list[Path]:
     return [save(fig, run.dir / "timeseries.png")]
 
 
+def plot_stages(run: Run) -> list[Path]:
+    """Per stress level: produced grains (the study's Fig. 13) and the tensile and
+    shear zone radii (Fig. 16), from summary.json's stages."""
+    stages = run.summary.get("stages")
+    if not isinstance(stages, list) or not stages:
+        note(f"{run.dir}: no stages in summary.json, stage plots skipped")
+        return []
+    sigma = np.array([st.get("stress", np.nan) for st in stages], float) / 1e3
+    produced = np.cumsum([st.get("produced", 0) for st in stages])
+    rt = np.array([st.get("r_tensile") or np.nan for st in stages], float) * 1e3
+    rs = np.array([st.get("r_shear") or np.nan for st in stages], float) * 1e3
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10.0, 4.0))
+    a1.plot(sigma, produced, "o-", color="tab:red")
+    for key, marker, label in (("initiation_stress", "s", "initiation"), ("catastrophic_stress", "o", "catastrophic")):
+        v = run.summary.get(key)
+        if isinstance(v, (int, float)):
+            k = int(np.argmin(np.abs(sigma - v / 1e3)))
+            a1.plot([sigma[k]], [produced[k]], marker, mfc="none", mec="black", ms=12, label=label)
+    a1.set_xlabel("confining stress (kPa)")
+    a1.set_ylabel("produced grains (cumulative)")
+    a1.grid(True, alpha=0.3)
+    if len(a1.get_lines()) > 1:
+        a1.legend(loc="upper left")
+    a1.set_title("production against stress")
+    a2.plot(sigma, rt, "o-", label="r_tensile")
+    a2.plot(sigma, rs, "s-", label="r_shear")
+    a2.set_xlabel("confining stress (kPa)")
+    a2.set_ylabel("mean distance from the centre (mm)")
+    a2.grid(True, alpha=0.3)
+    a2.legend(loc="best")
+    a2.set_title("tensile and shear zone radii")
+    fig.suptitle(f"{run.name}: per stress level")
+    return [save(fig, run.dir / "stages.png")]
+
+
+def _last(paths: list[Path]) -> Path | None:
+    return sorted(paths)[-1] if paths else None
+
+
+def _vtk_arrays(text: str) -> dict[str, np.ndarray]:
+    import re
+    out = {}
+    for m in re.finditer(r'<DataArray[^>]*Name="([^"]+)"[^>]*>([^<]*)<', text):
+        out[m.group(1)] = np.array(m.group(2).split(), float)
+    m = re.search(r"<Points>\s*<DataArray[^>]*>([^<]*)<", text)
+    if m:
+        out["_points"] = np.array(m.group(1).split(), float).reshape(-1, 3)
+    return out
+
+
+def plot_bond_map(run: Run) -> list[Path]:
+    """The grains of the last particle snapshot coloured by bond state (the
+    study's Figs. 17 and 21): intact, fewer than half broken, more than half,
+    none left; the cavity outlined."""
+    from matplotlib.collections import PolyCollection
+    snap = _last(list((run.dir / "vtk").glob("particles_*.vtp")))
+    if snap is None:
+        note(f"{run.dir}: no particle snapshot in vtk/, bond map skipped")
+        return []
+    a = _vtk_arrays(snap.read_text())
+    pts, offsets, frac = a["_points"], a["offsets"].astype(int), a["broken_bond_fraction"]
+    polys, start = [], 0
+    for end in offsets:
+        polys.append(pts[start:end, :2] * 1e3)
+        start = end
+    colours = np.where(frac <= 0, 0, np.where(frac < 0.5, 1, np.where(frac < 1, 2, 3)))
+    palette = ["black", "#1f4e99", "#7fb3ff", "white"]
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    ax.add_collection(PolyCollection(polys, facecolors=[palette[k] for k in colours], edgecolors="0.5",
+                                     linewidths=0.3))
+    spec = run.summary.get("specimen", {})
+    cav = (spec.get("cavity_diameter_m") or 0) / 2
+    if cav:
+        ax.add_patch(plt.Circle((0, 0), cav * 1e3, fill=False, color="tab:red", lw=1))
+    ax.autoscale_view()
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    from matplotlib.patches import Patch
+    ax.legend(handles=[Patch(facecolor=palette[0], label="intact"),
+                       Patch(facecolor=palette[1], label="< half broken"),
+                       Patch(facecolor=palette[2], label="> half broken"),
+                       Patch(facecolor=palette[3], edgecolor="0.5", label="no bond left")],
+              loc="upper right", fontsize=8)
+    cycle = snap.stem.split("_")[-1].lstrip("0") or "0"
+    ax.set_title(f"{run.name}: bond state at cycle {cycle}" +
+                 (f" ({spec.get('grains_after_drilling')} grains after drilling)" if spec else ""))
+    return [save(fig, run.dir / "bond_map.png")]
+
+
+def plot_cavity_flow(run: Run) -> list[Path]:
+    """Fluid velocity vectors near the cavity from the last fluid snapshot (the
+    study's Fig. 14), over the solid fraction."""
+    snap = _last(list((run.dir / "vtk").glob("fluid_*.vti")))
+    if snap is None:
+        note(f"{run.dir}: no fluid snapshot in vtk/, flow plot skipped")
+        return []
+    import re
+    text = snap.read_text()
+    ext = [int(v) for v in re.search(r'WholeExtent="([^"]+)"', text).group(1).split()]
+    org = [float(v) for v in re.search(r'Origin="([^"]+)"', text).group(1).split()]
+    h = float(re.search(r'Spacing="([^"]+)"', text).group(1).split()[0])
+    nx, ny = ext[1] - ext[0] + 1, ext[3] - ext[2] + 1
+    a = _vtk_arrays(text)
+    v = a["velocity"].reshape(ny, nx, 3)
+    sf = a.get("solid_fraction", np.zeros(nx * ny)).reshape(ny, nx)
+    x = (org[0] + h * np.arange(nx)) * 1e3
+    y = (org[1] + h * np.arange(ny)) * 1e3
+    cav = (run.summary.get("specimen", {}).get("cavity_diameter_m") or 0.02) / 2 * 1e3
+    win = 2.5 * cav
+    ix = np.where(np.abs(x) <= win)[0]
+    iy = np.where(np.abs(y) <= win)[0]
+    fig, ax = plt.subplots(figsize=(6.5, 6.0))
+    ax.imshow(sf[np.ix_(iy, ix)], origin="lower", extent=[x[ix[0]], x[ix[-1]], y[iy[0]], y[iy[-1]]],
+              cmap="Greys", vmin=0, vmax=1, alpha=0.6)
+    step = max(1, len(ix) // 40)
+    sx, sy = ix[::step], iy[::step]
+    X, Y = np.meshgrid(x[sx], y[sy])
+    U, V = v[np.ix_(sy, sx)][..., 0], v[np.ix_(sy, sx)][..., 1]
+    q = ax.quiver(X, Y, U, V, np.hypot(U, V), cmap="viridis", scale_units="xy")
+    fig.colorbar(q, ax=ax, label="fluid speed (m/s)")
+    ax.add_patch(plt.Circle((0, 0), cav, fill=False, color="tab:red", lw=1))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    cycle = snap.stem.split("_")[-1].lstrip("0") or "0"
+    ax.set_title(f"{run.name}: fluid near the cavity, cycle {cycle}")
+    return [save(fig, run.dir / "cavity_flow.png")]
+
+
 # --------------------------------------------------------------------------- several runs
 
 
@@ -478,7 +608,7 @@ PLOTTERS = {
     "ucs": [plot_stress_strain],
     "sedimentation": [plot_trajectory],
     "permeability": [plot_permeability],
-    "sand_production": [plot_timeseries],
+    "sand_production": [plot_timeseries, plot_stages, plot_bond_map, plot_cavity_flow],
 }
 
 

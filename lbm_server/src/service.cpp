@@ -231,6 +231,9 @@ void Service::field(v1::Reply& reply) {
   out->set_nx(static_cast<std::uint32_t>(s.nx()));
   out->set_ny(static_cast<std::uint32_t>(s.ny()));
   out->set_spacing_m(s.units().h_m);
+  // Cell (i, j) is centred at origin + (i + 1/2, j + 1/2) h (bdl.proto).
+  out->mutable_origin_m()->set_x(s.params().domain.x_min);
+  out->mutable_origin_m()->set_y(s.params().domain.y_min);
   out->set_step(s.step_count());
   out->set_time_s(s.units().time_to_si(static_cast<double>(s.step_count())));
   out->mutable_density_kg_m3()->Assign(fl.density_kg_m3.begin(), fl.density_kg_m3.end());

@@ -612,6 +612,8 @@ void Solver::set_pressure(const std::string& region, double pressure_pa) {
 
 double Solver::max_mach() const { return std::sqrt(3.0 * impl_->last.max_u2); }
 
+const SolverParams& Solver::params() const { return impl_->p; }
+
 double Solver::swept_fluid_mass_kg() const { return impl_->units.node_mass_to_si(impl_->last.mass); }
 
 double Solver::fluid_mass_kg() const {

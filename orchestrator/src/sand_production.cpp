@@ -109,6 +109,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   specimen["grains_placed"] = conf.grains();
   specimen["grains_after_drilling"] = after_drilling;
   specimen["drilled"] = prep.drilled();
+  specimen["cavity_diameter_m"] = c.dem.specimen.cavity_diameter_m;
   specimen["void_ratio"] = prep.void_ratio();
   specimen["void_ratio_within_tolerance"] = prep.within_tolerance();
   specimen["radius_m"] = prep.radius_m();

@@ -76,6 +76,26 @@ TEST(LbmServer, RefusesMachAboveOneTenthAndRequestsBeforeConfigure) {
   }
 }
 
+// The field's cells are placed by its origin (bdl.proto: cell (i, j) at
+// origin + (i + 1/2, j + 1/2) h), which is the domain's lower corner.
+TEST(LbmServer, FieldOriginIsTheDomainCorner) {
+  ServerProcess server;
+  protocol::Context ctx;
+  protocol::Client client(ctx, server.endpoint(), options(60s));
+  connect(client);
+  v1::Request req;
+  v1::Reply rep;
+  *req.mutable_configure_lbm() = twhc_config();
+  client.call(req, rep);
+  req.mutable_field();
+  client.call(req, rep);
+  ASSERT_TRUE(rep.has_field());
+  EXPECT_EQ(rep.field().origin_m().x(), -0.065);
+  EXPECT_EQ(rep.field().origin_m().y(), -0.065);
+  EXPECT_EQ(rep.field().nx(), 650u);
+  EXPECT_EQ(rep.field().ux_m_s_size(), 650 * 650);
+}
+
 TEST(LbmServer, ExchangeOf2000OctagonsReturns2000Forces) {
   ServerProcess server;
   protocol::Context ctx;

@@ -91,6 +91,7 @@ class Solver {
  public:
   // Throws std::invalid_argument with a readable message for a bad setup.
   explicit Solver(const SolverParams& params);
+  const SolverParams& params() const;
   ~Solver();
   Solver(Solver&&) noexcept;
   Solver& operator=(Solver&&) noexcept;
