@@ -199,7 +199,10 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
     const double perm = mu * q / G;
     conv.row({static_cast<double>(steps), field.time_s(), q, perm, st.fluid_mass_kg(), st.max_mach()});
     TimeseriesRow row;
-    row.set("cycle", static_cast<double>(st.cycle())).set("time", field.time_s()).set("max_mach", st.max_mach());
+    row.set("cycle", static_cast<double>(st.cycle()))
+        .set("time", field.time_s())
+        .set("max_mach", st.max_mach())
+        .set("fluid_mass", st.fluid_mass_kg());
     timeseries.row(row.values());
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     progress.update(fmt::format("permeability: step {}, q = {:.5e} m/s, K = {:.5e} m2, change {:.2e}, {:.0f} steps/s",

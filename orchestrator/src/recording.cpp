@@ -18,7 +18,7 @@ const std::vector<std::string>& timeseries_columns() {
       "cycle",      "time",       "confining_stress",     "pressure_difference", "produced",
       "mean_stress", "sxx",       "syy",                  "sxy",                 "bonds_intact",
       "bonds_broken_tensile", "bonds_broken_shear", "r_tensile", "r_shear",      "max_mach",
-      "kinetic_energy"};
+      "kinetic_energy", "fluid_mass"};  // fluid_mass (kg): an extension after the design's columns
   return c;
 }
 

@@ -72,6 +72,7 @@ struct StageRecord {
   std::uint64_t produced = 0;
   std::vector<std::uint64_t> per_segment;
   double mean_stress = 0, relaxation = 0, r_tensile = 0, r_shear = 0;
+  double mass_drift = 0;  // largest relative fluid mass drift over a segment's second half
   std::string type;
 };
 
@@ -176,6 +177,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       j["r_tensile"] = st.r_tensile;
       j["r_shear"] = st.r_shear;
       j["sanding_type"] = st.type;
+      j["fluid_mass_drift"] = st.mass_drift;
       js.push_back(j);
     }
     summary["initiation_stress"] = initiation ? json(*initiation) : json(nullptr);
@@ -214,6 +216,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       lbm.set_pressure("outer", dp);
       // Equal shares; the last segment takes what the division leaves.
       const std::uint64_t share = per_stage / segments + (k + 1 == segments ? per_stage % segments : 0);
+      double segment_mass_mid = 0;
       for (std::uint64_t left = share; left > 0 && !stop_now;) {
         // Erosion is checked every kErodeEvery cycles (a grain left in the
         // cavity longer would gather speed there); rows every output.every.
@@ -284,7 +287,15 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
             .set("bonds_broken_tensile", status.bonds_broken_tensile())
             .set("bonds_broken_shear", status.bonds_broken_shear())
             .set("max_mach", status.max_mach())
-            .set("kinetic_energy", status.kinetic_energy_j());
+            .set("kinetic_energy", status.kinetic_energy_j())
+            .set("fluid_mass", status.fluid_mass_kg());
+        // Drift over the second half of a constant-pressure segment, once the
+        // flow has settled after the pressure step.
+        if (share - left >= share / 2) {
+          if (segment_mass_mid == 0) segment_mass_mid = status.fluid_mass_kg();
+          if (segment_mass_mid > 0)
+            st.mass_drift = std::max(st.mass_drift, std::fabs(status.fluid_mass_kg() - segment_mass_mid) / segment_mass_mid);
+        }
         if (status.bonds_broken_tensile() > 0) row.set("r_tensile", status.r_tensile_m());
         if (status.bonds_broken_shear() > 0) row.set("r_shear", status.r_shear_m());
         timeseries.row(row.values());

@@ -135,7 +135,9 @@ void run_sedimentation(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolde
     TimeseriesRow row;
     row.set("cycle", static_cast<double>(st.cycle())).set("time", st.time_s());
     if (status) {
-      row.set("max_mach", status->max_mach()).set("kinetic_energy", status->kinetic_energy_j());
+      row.set("max_mach", status->max_mach())
+          .set("kinetic_energy", status->kinetic_energy_j())
+          .set("fluid_mass", status->fluid_mass_kg());
     }
     timeseries.row(row.values());
   };
