@@ -46,5 +46,6 @@ endif()
 # coupled_bench: the split of a coupled exchange (LBM, DEM, messaging) at the
 # TWHC problem size over ipc:// and tcp://, with the real processes.
 add_executable(coupled_bench coupled_bench.cpp)
-target_link_libraries(coupled_bench PRIVATE bdl::orchestrator CLI11::CLI11 nlohmann_json::nlohmann_json bdl::warnings)
+target_link_libraries(coupled_bench PRIVATE bdl::orchestrator bdl::test_support CLI11::CLI11 nlohmann_json::nlohmann_json
+  bdl::warnings)
 add_dependencies(coupled_bench lbm_server dem_adapter)

@@ -19,48 +19,18 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <regex>
 #include <thread>
 
 #include "bdl/orchestrator/child_process.hpp"
 #include "bdl/orchestrator/dem_link.hpp"
 #include "bdl/orchestrator/lbm_link.hpp"
+#include "bdl/test/dem_config.hpp"
 
 namespace fs = std::filesystem;
 namespace v1 = bdl::v1;
 using namespace bdl::orchestrator;
 
 namespace {
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-// A server on tcp://127.0.0.1:* whose endpoint is read back from its log.
-struct TcpChild {
-  ChildProcess process;
-  std::string endpoint;
-};
-
-TcpChild start_tcp(const std::string& program, std::vector<std::string> args, const fs::path& log) {
-  SpawnOptions so;
-  so.program = program;
-  args.push_back("--bind");
-  args.push_back("tcp://127.0.0.1:*");
-  so.args = args;
-  so.output_path = log.string();
-  TcpChild c{ChildProcess::spawn(so), ""};
-  const std::regex re("listening on (tcp://127\\.0\\.0\\.1:[0-9]+)");
-  for (int k = 0; k < 1000 && c.endpoint.empty(); ++k) {
-    std::smatch m;
-    const std::string text = read_all(log);
-    if (std::regex_search(text, m, re)) c.endpoint = m[1];
-    else std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  if (c.endpoint.empty()) throw std::runtime_error(program + " did not report its endpoint (see " + log.string() + ")");
-  return c;
-}
 
 v1::LbmConfig twhc_lbm(int threads) {
   const double h = 2e-4, half = 0.065, outer = 0.060, cavity_r = 0.010;
@@ -98,31 +68,10 @@ v1::LbmConfig twhc_lbm(int threads) {
   return c;
 }
 
-v1::DemConfig study_dem() {
-  v1::DemConfig c;
-  c.set_depth_m(1.0);
-  auto* m = c.mutable_material();
-  m->set_density_kg_m3(3000);
-  m->set_normal_stiffness_n_m(2e8);
-  m->set_shear_stiffness_n_m(2e8);
-  m->set_friction(0.6);
-  m->set_local_damping(0.1);
-  c.set_time_step_safety(0.2);
-  c.mutable_bond()->set_tensile_strength_n(500);
-  c.mutable_bond()->set_shear_strength_n(500);
-  auto* p = c.mutable_particles();
-  p->set_polygon_sides(8);
-  p->set_diameter_min_m(2.14e-3);
-  p->set_diameter_max_m(3.56e-3);
-  p->set_count(2000);
-  c.set_seed(42);
-  return c;
-}
-
 nlohmann::ordered_json measure(const std::string& transport, LbmLink& lbm, DemLink& dem, std::uint64_t exchanges,
                                std::uint64_t prepare_cycles, int lbm_threads) {
   const v1::ConfigureReply lc = lbm.configure(twhc_lbm(lbm_threads));
-  dem.configure(study_dem());
+  dem.configure(bdl::test::study_dem_config(2000, 500, 42));  // the study's assembly, 500 N bonds
   v1::DemPrepare p;
   p.mutable_ring()->set_outer_radius_m(0.060);
   p.mutable_ring()->set_cavity_diameter_m(0.020);
@@ -195,8 +144,8 @@ int main(int argc, char** argv) {
       lbm.shutdown();
     }
     {
-      auto ls = start_tcp((bin / "lbm_server").string(), {}, dir / "lbm_tcp.log");
-      auto ds = start_tcp((bin / "dem_adapter").string(), {"--backend", "native"}, dir / "dem_tcp.log");
+      auto ls = spawn_tcp_server((bin / "lbm_server").string(), {}, (dir / "lbm_tcp.log").string());
+      auto ds = spawn_tcp_server((bin / "dem_adapter").string(), {"--backend", "native"}, (dir / "dem_tcp.log").string());
       LbmLinkOptions lo;
       lo.endpoint = ls.endpoint;
       DemLinkOptions dlo;

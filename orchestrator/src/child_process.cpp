@@ -10,6 +10,9 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <regex>
+#include <thread>
 #include <stdexcept>
 #include <thread>
 
@@ -183,6 +186,32 @@ std::string self_executable() {
   auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("cannot locate the running executable: " + ec.message());
   return p.string();
+}
+
+TcpServerChild spawn_tcp_server(const std::string& program, std::vector<std::string> args, const std::string& log,
+                                std::chrono::milliseconds wait) {
+  SpawnOptions so;
+  so.program = program;
+  args.push_back("--bind");
+  args.push_back("tcp://127.0.0.1:*");
+  so.args = std::move(args);
+  so.output_path = log;
+  TcpServerChild c{ChildProcess::spawn(so), ""};
+  const std::regex re("listening on (tcp://127\\.0\\.0\\.1:[0-9]+)");
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::ifstream in(log);
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    std::smatch m;
+    if (std::regex_search(text, m, re)) {
+      c.endpoint = m[1];
+      return c;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  c.process.terminate();
+  throw std::runtime_error(program + " reported no tcp endpoint within " + std::to_string(wait.count()) +
+                           " ms (see " + log + ")");
 }
 
 }  // namespace bdl::orchestrator

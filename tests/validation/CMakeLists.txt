@@ -6,7 +6,7 @@ gtest_discover_tests(lbm_validation_tests TEST_PREFIX "validation.lbm." DISCOVER
   PROPERTIES TIMEOUT 300)
 
 add_executable(poiseuille_validation_tests poiseuille_test.cpp)
-target_link_libraries(poiseuille_validation_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(poiseuille_validation_tests PRIVATE bdl::test_support nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(poiseuille_validation_tests PRIVATE
   BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
   BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -24,7 +24,7 @@ gtest_discover_tests(biaxial_validation_tests TEST_PREFIX "validation.biaxial." 
   PROPERTIES TIMEOUT 300)
 
 add_executable(sedimentation_validation_tests sedimentation_test.cpp)
-target_link_libraries(sedimentation_validation_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(sedimentation_validation_tests PRIVATE bdl::test_support nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(sedimentation_validation_tests PRIVATE
   BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
   BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -33,7 +33,7 @@ gtest_discover_tests(sedimentation_validation_tests TEST_PREFIX "validation.sedi
   PROPERTIES TIMEOUT 300)
 
 add_executable(permeability_validation_tests permeability_test.cpp)
-target_link_libraries(permeability_validation_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(permeability_validation_tests PRIVATE bdl::test_support nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(permeability_validation_tests PRIVATE
   BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
   BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -42,7 +42,7 @@ gtest_discover_tests(permeability_validation_tests TEST_PREFIX "validation.perme
   PROPERTIES TIMEOUT 300)
 
 add_executable(sand_production_validation_tests sand_production_test.cpp)
-target_link_libraries(sand_production_validation_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(sand_production_validation_tests PRIVATE bdl::test_support nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(sand_production_validation_tests PRIVATE
   BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
   BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -26,25 +26,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "bdl/test/run_case.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 nlohmann::json run_case(const std::string& file, const std::string& tag, const std::string& extra = "") {
-  const fs::path out = fs::temp_directory_path() / ("bdl-validation-perm-" + tag + "-" + std::to_string(::getpid()));
-  const std::string cmd = std::string(BDL_ORCHESTRATOR_EXE) + " run " BDL_SOURCE_DIR "/" + file + " --out " +
-                          out.string() + " " + extra + " > " + out.string() + ".log 2>&1";
-  const int rc = std::system(cmd.c_str());
-  EXPECT_EQ(rc, 0) << cmd << "\n(see " << out.string() << ".log)";
-  std::ifstream in(out / "summary.json");
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  EXPECT_FALSE(j.is_discarded()) << "no summary.json in " << out;
-  if (!j.is_discarded()) EXPECT_EQ(j.value("status", ""), "ok");
-  if (!::testing::Test::HasFailure()) {
-    fs::remove_all(out);
-    fs::remove(out.string() + ".log");
-  }
-  return j;
+  return bdl::test::run_orchestrator_case(BDL_ORCHESTRATOR_EXE, BDL_SOURCE_DIR, file, "perm-" + tag, extra);
 }
 
 void expect_gebart(const nlohmann::json& s, const char* what) {

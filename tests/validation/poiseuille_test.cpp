@@ -22,23 +22,15 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "bdl/test/run_case.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 nlohmann::json run_case(const std::string& name, const std::string& extra = "") {
-  const fs::path out = fs::temp_directory_path() / ("bdl-validation-" + name + "-" + std::to_string(::getpid()));
-  const std::string cmd = std::string(BDL_ORCHESTRATOR_EXE) + " run " + BDL_SOURCE_DIR "/cases/poiseuille/" + name +
-                          ".yaml --out " + out.string() + " " + extra + " > " + out.string() + ".log 2>&1";
-  const int rc = std::system(cmd.c_str());
-  EXPECT_EQ(rc, 0) << cmd << "\n(see " << out.string() << ".log)";
-  std::ifstream in(out / "summary.json");
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  EXPECT_FALSE(j.is_discarded()) << "no summary.json in " << out;
-  if (!j.is_discarded()) EXPECT_EQ(j.value("status", ""), "ok");
-  fs::remove_all(out);
-  fs::remove(out.string() + ".log");
-  return j;
+  return bdl::test::run_orchestrator_case(BDL_ORCHESTRATOR_EXE, BDL_SOURCE_DIR, "cases/poiseuille/" + name + ".yaml",
+                                          name, extra);
 }
 
 TEST(Poiseuille, PressureDrivenBgkBeatsTheStudyAndConvergesAtSecondOrder) {

@@ -34,6 +34,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "bdl/test/run_case.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -41,20 +43,8 @@ namespace fs = std::filesystem;
 const char* kStresses = "--set 'schedule.confining_stress=[25e3, 50e3, 100e3]'";
 
 nlohmann::json run_case(const std::string& tag, const std::string& extra, const char* stresses = kStresses) {
-  const fs::path out = fs::temp_directory_path() / ("bdl-validation-sp-" + tag + "-" + std::to_string(::getpid()));
-  const std::string cmd = std::string(BDL_ORCHESTRATOR_EXE) + " run " BDL_SOURCE_DIR "/cases/ci/sand_production.yaml --out " +
-                          out.string() + " " + stresses + " " + extra + " > " + out.string() + ".log 2>&1";
-  const int rc = std::system(cmd.c_str());
-  EXPECT_EQ(rc, 0) << cmd << "\n(see " << out.string() << ".log)";
-  std::ifstream in(out / "summary.json");
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  EXPECT_FALSE(j.is_discarded()) << "no summary.json in " << out;
-  if (!j.is_discarded()) EXPECT_EQ(j.value("status", ""), "ok") << j.dump(2);
-  if (!::testing::Test::HasFailure()) {
-    fs::remove_all(out);
-    fs::remove(out.string() + ".log");
-  }
-  return j;
+  return bdl::test::run_orchestrator_case(BDL_ORCHESTRATOR_EXE, BDL_SOURCE_DIR, "cases/ci/sand_production.yaml",
+                                          "sp-" + tag, std::string(stresses) + " " + extra);
 }
 
 std::uint64_t produced_by_stage(const nlohmann::json& s, std::size_t stages) {

@@ -13,7 +13,6 @@
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <thread>
 
 #include "bdl/orchestrator/child_process.hpp"
@@ -71,30 +70,6 @@ std::vector<pid_t> processes_mentioning(const std::string& needle) {
   return out;
 }
 
-// A server started apart on tcp://127.0.0.1:*; its endpoint read from its log.
-struct TcpServer {
-  ChildProcess process;
-  std::string endpoint;
-};
-
-TcpServer start_tcp(const std::string& program, std::vector<std::string> args, const fs::path& log) {
-  SpawnOptions so;
-  so.program = program;
-  args.push_back("--bind");
-  args.push_back("tcp://127.0.0.1:*");
-  so.args = args;
-  so.output_path = log.string();
-  TcpServer s{ChildProcess::spawn(so), ""};
-  const std::regex re("listening on (tcp://127\\.0\\.0\\.1:[0-9]+)");
-  for (int k = 0; k < 400 && s.endpoint.empty(); ++k) {
-    std::smatch m;
-    const std::string text = slurp(log);
-    if (std::regex_search(text, m, re)) s.endpoint = m[1];
-    else std::this_thread::sleep_for(10ms);
-  }
-  return s;
-}
-
 nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
 
 std::size_t rows(const fs::path& csv) {
@@ -109,8 +84,8 @@ TEST(Coupled, IpcAndTcpGiveIdenticalTrajectories) {
   const auto sa = ipc.wait_for(120s);
   ASSERT_TRUE(sa && sa->success()) << slurp(tmp.path() / "stderr.txt");
 
-  auto lbm = start_tcp(kLbmServer, {}, tmp.path() / "lbm_tcp.log");
-  auto dem = start_tcp(kDemAdapter, {"--backend", "native"}, tmp.path() / "dem_tcp.log");
+  auto lbm = spawn_tcp_server(kLbmServer, {}, (tmp.path() / "lbm_tcp.log").string());
+  auto dem = spawn_tcp_server(kDemAdapter, {"--backend", "native"}, (tmp.path() / "dem_tcp.log").string());
   ASSERT_FALSE(lbm.endpoint.empty()) << slurp(tmp.path() / "lbm_tcp.log");
   ASSERT_FALSE(dem.endpoint.empty()) << slurp(tmp.path() / "dem_tcp.log");
   auto tcp = start_orchestrator(tmp.path(), "run " + coarse_case(0.02) + " --out " + quote(b.string()) + " --lbm " +

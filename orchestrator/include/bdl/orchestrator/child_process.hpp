@@ -74,4 +74,15 @@ class ChildProcess {
 // Absolute path of the running executable (/proc/self/exe).
 std::string self_executable();
 
+// A server child bound to a wildcard tcp port, and the endpoint it reported.
+struct TcpServerChild {
+  ChildProcess process;
+  std::string endpoint;  // tcp://127.0.0.1:PORT
+};
+// Starts `program args... --bind tcp://127.0.0.1:*` with its output in `log`
+// and reads back the endpoint from its "listening on tcp://..." log line.
+// Throws std::runtime_error (the child terminated) if none appears in `wait`.
+TcpServerChild spawn_tcp_server(const std::string& program, std::vector<std::string> args, const std::string& log,
+                                std::chrono::milliseconds wait = std::chrono::milliseconds(10000));
+
 }  // namespace bdl::orchestrator
