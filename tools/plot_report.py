@@ -612,6 +612,48 @@ PLOTTERS = {
 }
 
 
+def plot_sanding_comparison(parent: Path, runs: list[Run]) -> list[Path]:
+    """Cumulative production against confining stress for several sand
+    production runs (the study's Fig. 13), with initiation (square) and
+    catastrophic (circle) stresses, and a table of the headline results."""
+    rows = []
+    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    for run in runs:
+        stages = run.summary.get("stages")
+        if run.summary.get("kind") != "sand_production" or not isinstance(stages, list) or not stages:
+            continue
+        sigma = np.array([st.get("stress", np.nan) for st in stages], float) / 1e3
+        produced = np.cumsum([st.get("produced", 0) for st in stages])
+        line, = ax.plot(sigma, produced, "o-", ms=4, label=run.dir.name)
+        for key, marker in (("initiation_stress", "s"), ("catastrophic_stress", "o")):
+            v = number(run.summary.get(key))
+            if v is not None:
+                k = int(np.argmin(np.abs(sigma - v / 1e3)))
+                ax.plot([sigma[k]], [produced[k]], marker, mfc="none", mec=line.get_color(), ms=11)
+        spec = run.summary.get("specimen", {})
+        rows.append([run.dir.name, run.summary.get("status"), spec.get("cavity_diameter_m"),
+                     spec.get("grains_after_drilling"), run.summary.get("initiation_stress"),
+                     run.summary.get("catastrophic_stress"), run.summary.get("produced_total")])
+    if not rows:
+        plt.close(fig)
+        return []
+    ax.set_xlabel("confining stress (kPa)")
+    ax.set_ylabel("produced grains (cumulative)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title("sand production against stress (square: initiation, circle: catastrophic)")
+    written = [save(fig, parent / "sanding_comparison.png")]
+    table = parent / "sanding_comparison.csv"
+    with table.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["run", "status", "cavity_diameter", "grains_after_drilling", "initiation_stress",
+                    "catastrophic_stress", "produced_total"])
+        for r in rows:
+            w.writerow(["" if v is None else v for v in r])
+    written.append(table)
+    return written
+
+
 def main(argv: list[str]) -> int:
     if len(argv) != 2 or argv[1] in ("-h", "--help"):
         print(f"usage: {Path(argv[0]).name} DIR", file=sys.stderr)
@@ -626,7 +668,10 @@ def main(argv: list[str]) -> int:
             if not runs:
                 raise ReportError(f"{run_dir}: neither a run folder (no summary.json) nor a folder of run folders "
                                   "(no subfolder holds one)")
-            for p in plot_comparison(run_dir, runs):
+            written = plot_sanding_comparison(run_dir, runs)
+            if any(r.summary.get("kind") in ("biaxial", "ucs") for r in runs) or not written:
+                written += plot_comparison(run_dir, runs)
+            for p in written:
                 print(p)
             return 0
         summary = load_summary(summary_path)

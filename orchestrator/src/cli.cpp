@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <iostream>
 #include <map>
 #include <thread>
@@ -53,6 +55,52 @@ struct SweepItem {
   std::optional<ExitStatus> status;
   double seconds = 0;
 };
+
+// The combined table of a sweep: one row per case, the top-level numbers,
+// strings and nulls of each summary.json as columns (their union, in order of
+// first appearance), written next to the run folders as sweep.csv.
+std::string write_sweep_table(const std::vector<SweepItem>& items) {
+  std::vector<std::string> columns{"case", "dir"};
+  std::vector<nlohmann::ordered_json> summaries;
+  for (const auto& it : items) {
+    nlohmann::ordered_json j;
+    std::ifstream in(fs::path(it.dir) / "summary.json");
+    if (in) j = nlohmann::ordered_json::parse(in, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) j = nlohmann::ordered_json::object();
+    for (const auto& [k, v] : j.items()) {
+      if ((v.is_primitive()) && std::find(columns.begin(), columns.end(), k) == columns.end()) columns.push_back(k);
+    }
+    summaries.push_back(std::move(j));
+  }
+  fs::path parent = fs::weakly_canonical(fs::absolute(items.front().dir)).parent_path();
+  for (const auto& it : items) {
+    const fs::path p = fs::weakly_canonical(fs::absolute(it.dir)).parent_path();
+    if (p != parent) parent = fs::current_path();  // no common parent: the working directory
+  }
+  const fs::path out = parent / "sweep.csv";
+  std::ofstream f(out);
+  const auto cell = [](std::string t) {
+    if (t.find_first_of(",\"\n") == std::string::npos) return t;
+    std::string q = "\"";
+    for (char ch : t) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return q + "\"";
+  };
+  for (std::size_t k = 0; k < columns.size(); ++k) f << (k ? "," : "") << columns[k];
+  f << "\n";
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    f << cell(items[i].case_path) << "," << cell(items[i].dir);
+    for (std::size_t k = 2; k < columns.size(); ++k) {
+      f << ",";
+      const auto& j = summaries[i];
+      if (!j.contains(columns[k]) || j[columns[k]].is_null()) continue;
+      const auto& v = j[columns[k]];
+      f << cell(v.is_string() ? v.get<std::string>() : v.dump());
+    }
+    f << "\n";
+  }
+  if (!f) throw std::runtime_error("cannot write " + out.string());
+  return out.string();
+}
 
 }  // namespace
 
@@ -145,6 +193,11 @@ int sweep_command(const SweepOptions& o) {
       }
     }
     if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  try {
+    spdlog::info("combined table: {}", write_sweep_table(items));
+  } catch (const std::exception& e) {
+    error_line(std::string("sweep table: ") + e.what());
   }
   if (failed) {
     return error_line(std::to_string(failed) + " of " + std::to_string(total) + " cases failed");

@@ -169,6 +169,12 @@ TEST(Orchestrator, SweepRunsEachCaseInItsOwnFolder) {
     EXPECT_TRUE(fs::exists(dir / "run.log"));
   }
   EXPECT_EQ(summary(tmp.path() / "results/poiseuille_trt_h5mm")["numerics"]["collision"], "trt");
+  // The combined table next to the run folders: a header and a row per case.
+  const std::string table = slurp(tmp.path() / "results" / "sweep.csv");
+  EXPECT_EQ(table.rfind("case,dir,kind,name,status", 0), 0u) << table;
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 3) << table;
+  EXPECT_NE(table.find("relative_error_u_max"), std::string::npos) << table;
+  EXPECT_NE(table.find("poiseuille_trt_h5mm"), std::string::npos) << table;
   // A failing case makes the sweep fail.
   const auto bad = run(tmp.path(), "sweep " + cases + " --set lbm.tau=0.95");
   EXPECT_EQ(bad.status.code, 1);
@@ -231,6 +237,31 @@ TEST(Orchestrator, ReportDrawsTheStudysFig9LayoutFromAFolderOfRuns) {
   ASSERT_TRUE(one.status.success()) << one.err;
   EXPECT_EQ(one.out, (study / "U_50kPa" / "stress_strain.png").string() + "\n");
   EXPECT_FALSE(fs::exists(study / "U_50kPa" / "stress_strain_comparison.png"));
+}
+
+// A folder of sand production runs: production against stress for each
+// (the study's Fig. 13) and the table of initiation and catastrophic stresses.
+TEST(Orchestrator, ReportComparesSandProductionRuns) {
+  if (!python_with_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 with matplotlib and numpy is not installed";
+  TempDir tmp;
+  const fs::path study = tmp.path() / "twhc";
+  const auto fake = [&](const std::string& name, const std::string& stages, const std::string& cat) {
+    fs::create_directories(study / name);
+    std::ofstream(study / name / "summary.json")
+        << "{\"kind\": \"sand_production\", \"name\": \"" << name
+        << "\", \"status\": \"ok\", \"initiation_stress\": 50000, \"catastrophic_stress\": " << cat
+        << ", \"produced_total\": 30, \"specimen\": {\"cavity_diameter_m\": 0.02, \"grains_after_drilling\": 1960}, "
+           "\"stages\": ["
+        << stages << "]}\n";
+  };
+  fake("UH20", R"({"stress": 50000, "produced": 10}, {"stress": 100000, "produced": 20})", "100000");
+  fake("B3H20", R"({"stress": 50000, "produced": 2}, {"stress": 100000, "produced": 0})", "null");
+  const auto r = run(tmp.path(), "report " + quote(study.string()));
+  ASSERT_TRUE(r.status.success()) << r.err << r.out;
+  EXPECT_EQ(slurp(study / "sanding_comparison.png").substr(1, 3), "PNG");
+  const std::string table = slurp(study / "sanding_comparison.csv");
+  EXPECT_NE(table.find("UH20,ok,0.02,1960,50000,100000,30"), std::string::npos) << table;
+  EXPECT_NE(table.find("B3H20,ok,0.02,1960,50000,,30"), std::string::npos) << table;
 }
 
 TEST(Orchestrator, ReportOfAFolderWithoutRunsFailsWithOneLine) {
