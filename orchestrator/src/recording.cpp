@@ -1,9 +1,13 @@
 #include "bdl/orchestrator/recording.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -44,6 +48,39 @@ RunFolder::RunFolder(std::string dir) : dir_(std::move(dir)) {
 }
 
 std::string RunFolder::path(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+
+RunFolder::Lock& RunFolder::Lock::operator=(Lock&& o) noexcept {
+  if (this != &o) {
+    if (fd >= 0) ::close(fd);
+    fd = o.fd;
+    o.fd = -1;
+  }
+  return *this;
+}
+
+RunFolder::Lock::~Lock() {
+  if (fd >= 0) ::close(fd);  // releases the flock
+}
+
+void RunFolder::claim() {
+  if (lock_.fd >= 0) return;
+  const std::string file = path(".run.lock");
+  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot open " + file + ": " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+    ::close(fd);
+    std::string who = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("?");
+    while (!who.empty() && (who.back() == '\n' || who.back() == ' ')) who.pop_back();
+    throw std::runtime_error("another orchestrator run (pid " + who + ") is using the output folder " + dir_);
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd, 0) == 0) {
+    [[maybe_unused]] const ssize_t w = ::pwrite(fd, pid.data(), pid.size(), 0);
+  }
+  lock_.fd = fd;
+}
 
 void RunFolder::remove_previous_outputs() const {
   static const char* names[] = {"case.yaml",    "summary.json",  "timeseries.csv", "events.csv",

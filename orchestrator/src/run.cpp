@@ -88,6 +88,7 @@ int run_command(const RunOptions& o) {
   std::optional<RunFolder> folder;
   try {
     folder.emplace(output_dir_of(c));
+    folder->claim();
     folder->remove_previous_outputs();
     std::vector<std::string> header{"bdl " + std::string(version()) + ": the case as run, from " + o.case_path +
                                     " (defaults filled in, overrides applied)"};

@@ -155,6 +155,30 @@ TEST(Coupled, CtrlCStopsBothChildrenAndKeepsTheRows) {
   EXPECT_FALSE(fs::exists(out / "dem.sock"));
 }
 
+// Two runs in one folder would remove each other's sockets and outputs: the
+// second is refused, and the first goes on.
+TEST(Coupled, ASecondRunInTheSameFolderIsRefused) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "run";
+  auto first = start_orchestrator(tmp.path(), "run " + coarse_case(5.0) + " --out " + quote(out.string()));
+  for (int k = 0; k < 1000 && rows(out / "trajectory.csv") < 5; ++k) std::this_thread::sleep_for(10ms);
+  ASSERT_GE(rows(out / "trajectory.csv"), 5u);
+  const fs::path second_dir = tmp.path() / "second";
+  fs::create_directories(second_dir);
+  auto second = start_orchestrator(second_dir, "run " + coarse_case(0.01) + " --out " + quote(out.string()));
+  const auto st2 = second.wait_for(30s);
+  ASSERT_TRUE(st2.has_value());
+  EXPECT_EQ(st2->code, 1);
+  const std::string err = slurp(second_dir / "stderr.txt");
+  EXPECT_EQ(err.rfind("orchestrator: error: another orchestrator run (pid ", 0), 0u) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  const std::size_t before = rows(out / "trajectory.csv");
+  std::this_thread::sleep_for(300ms);
+  EXPECT_GT(rows(out / "trajectory.csv"), before) << "the first run stopped";
+  first.send_signal(SIGINT);
+  ASSERT_TRUE(first.wait_for(20s).has_value());
+}
+
 TEST(Coupled, AWrongEndpointGivesOneLine) {
   TempDir tmp;
   const fs::path out = tmp.path() / "run";

@@ -35,8 +35,24 @@ class RunFolder {
   // Writes `name` whole: to a temporary file first, then renamed over it.
   void write_file(const std::string& name, const std::string& text) const;
 
+  // Takes the folder for this process (an exclusive lock on DIR/.run.lock,
+  // held until the RunFolder is destroyed). Throws std::runtime_error naming
+  // the holder's pid when another run has it: two runs in one folder would
+  // remove each other's sockets and outputs.
+  void claim();
+
  private:
+  struct Lock {
+    int fd = -1;
+    Lock() = default;
+    Lock(const Lock&) = delete;
+    Lock& operator=(const Lock&) = delete;
+    Lock(Lock&& o) noexcept : fd(o.fd) { o.fd = -1; }
+    Lock& operator=(Lock&& o) noexcept;
+    ~Lock();
+  };
   std::string dir_;
+  Lock lock_;
 };
 
 // A CSV file whose rows are flushed as written. Empty optionals are empty cells.
