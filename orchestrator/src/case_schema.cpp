@@ -1104,10 +1104,22 @@ class Loader {
         if (good({"dem.particles.diameter"}) && d.particles.diameter.min_m != d.particles.diameter.max_m) {
           fail("dem.particles.diameter", "min and max must be equal for a regular array (dem.particles.layout)");
         }
+        // The references (Gebart) are for cylinders at their true size.
+        if (good({"dem.particles.shape"}) && d.particles.shape.type != ShapeType::circle) {
+          fail("dem.particles.shape", "must be {circle: true} for a regular array (dem.particles.layout)");
+        }
+        if (good({"lbm.hydraulic_radius_multiplier"}) && c.lbm.hydraulic_radius_multiplier != 1.0) {
+          fail("lbm.hydraulic_radius_multiplier", "must be 1 for a regular array (dem.particles.layout)");
+        }
       } else if (!d.specimen.width_m || !d.specimen.height_m) {
         fail("dem.specimen", "kind permeability needs either dem.particles.layout (a regular array) or "
                              "dem.specimen.width and height (a prepared specimen)");
       }
+    }
+    if (kind == Kind::sand_production && good({"schedule.cycles_per_stage", "schedule.pressure_ramp"}) &&
+        c.schedule.cycles_per_stage < static_cast<std::int64_t>(c.schedule.pressure_ramp_pa.size())) {
+      fail("schedule.cycles_per_stage", "must be at least one cycle per pressure_ramp step (" +
+                                            std::to_string(c.schedule.pressure_ramp_pa.size()) + ")");
     }
     if (kind == Kind::poiseuille && c.poiseuille &&
         good({"lbm.spacing", "poiseuille.width", "poiseuille.length"})) {

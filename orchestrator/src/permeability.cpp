@@ -199,7 +199,8 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
     const double perm = mu * q / G;
     conv.row({static_cast<double>(steps), field.time_s(), q, perm, st.fluid_mass_kg(), st.max_mach()});
     TimeseriesRow row;
-    row.set("cycle", static_cast<double>(st.cycle()))
+    // The grains are held still: no DEM cycles pass; the LBM step stands in.
+    row.set("cycle", static_cast<double>(st.lbm_step()))
         .set("time", field.time_s())
         .set("max_mach", st.max_mach())
         .set("fluid_mass", st.fluid_mass_kg());

@@ -155,7 +155,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
 
   Progress progress(options.terminal, options.log_interval_s);
   const auto t0 = std::chrono::steady_clock::now();
-  std::uint64_t produced_total = 0, done = 0, next_snapshot = snapshot_every;
+  std::uint64_t produced_total = 0, done = 0;
+  // DEM cycles as dem_adapter counts them (from the start of the
+  // preparation); a coupled run rounds each request up to whole exchanges.
+  std::uint64_t cycle_now = dem.status().cycle(), next_snapshot = cycle_now;
   double max_mach = 0;
   std::optional<double> initiation, catastrophic;
   std::vector<StageRecord> stages;
@@ -197,7 +200,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     v1::DemLoad load;
     load.set_kind(v1::DemLoad::KIND_RING_STRESS);
     load.set_stress_pa(sigma);
-    // The new stress is reached in ten equal increments over the stage's first
+    // The new stress is reached in about ten increments over the stage's first
     // output interval: a sudden step shakes the ring (grains at metres per
     // second, the lattice past Mach 0.1) in a way the study's quasi-static
     // loading does not mean.
@@ -224,15 +227,18 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
         if (ramp_left > 0) {
           chunk = std::min<std::uint64_t>(chunk, std::max<std::uint64_t>(1, ramp_total / 10));
           chunk = std::min(chunk, ramp_left);
-          ramp_left -= chunk;
+          ramp_left -= chunk;  // the ramp's shape follows the requests; the rounding below is a few cycles
           const double f = 1.0 - static_cast<double>(ramp_left) / static_cast<double>(ramp_total);
           load.set_stress_pa(previous_sigma + f * (sigma - previous_sigma));
         } else {
           load.set_stress_pa(sigma);
         }
         status = dem.run_coupled(chunk, load);
-        left -= chunk;
-        done += chunk;
+        // What ran (whole exchanges of n_sub), not what was asked.
+        const std::uint64_t ran = status.cycle() - cycle_now;
+        cycle_now = status.cycle();
+        left -= std::min(left, ran);
+        done += ran;
         max_mach = std::max(max_mach, status.max_mach());
         // Erosion: every grain whose centre is in the cavity is produced.
         dem.state(state);
@@ -304,7 +310,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           const std::string name = snapshot_name(status.cycle());
           write_fluid_vti(folder.path("vtk/" + name), field);
           pvd.add(status.time_s(), name);
-          next_snapshot += snapshot_every;
+          next_snapshot = status.cycle() + snapshot_every;
         }
         if (particles.due(status.cycle())) {
           dem.state(snapshot, /*outlines=*/true);
@@ -321,7 +327,9 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     }
     previous_sigma = sigma;
     st.mean_stress = status.mean_stress_pa();
-    st.relaxation = sigma > 0 ? (sigma - st.mean_stress) / sigma : 0.0;
+    // Against the stress applied last (below sigma when a stop came during the ramp).
+    const double applied = load.stress_pa();
+    st.relaxation = applied > 0 ? (applied - st.mean_stress) / applied : 0.0;
     st.r_tensile = status.r_tensile_m();
     st.r_shear = status.r_shear_m();
     st.type = sanding_type(st.per_segment);

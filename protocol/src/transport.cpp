@@ -134,6 +134,9 @@ void Client::transfer(const std::string& frame, bool zero_copy) {
     auto got = s.recv(impl_->in, zmq::recv_flags::none);
     if (!got) throw TransportError(options_.peer_name + ": receive failed");
   } catch (const zmq::error_t& e) {
+    // Interrupted or failed after the send: the REQ socket waits for a reply
+    // that will not be read, so it is rebuilt (and a zero-copy frame parked).
+    abandon();
     throw TransportError(options_.peer_name + " at " + endpoint_ + ": " + e.what());
   }
 }

@@ -440,9 +440,15 @@ void Service::exchange(const Load& load, bool frozen) {
   if (!rep->has_forces()) throw RequestError(Error::CODE_INTERNAL, "dem_adapter: lbm_server answered a step with something else");
   const auto& f = rep->forces();
   const auto n = static_cast<int>(state_.id.size());
-  if (f.fx_size() != n || f.fy_size() != n || f.torque_size() != n)
+  if (f.id_size() != n || f.fx_size() != n || f.fy_size() != n || f.torque_size() != n)
     throw RequestError(Error::CODE_INTERNAL, "dem_adapter: lbm_server returned forces for " +
                                                  std::to_string(f.fx_size()) + " of " + std::to_string(n) + " grains");
+  for (int k = 0; k < n; ++k) {
+    if (f.id(k) != state_.id[static_cast<std::size_t>(k)])
+      throw RequestError(Error::CODE_INTERNAL, "dem_adapter: lbm_server returned the forces out of order (entry " +
+                                                   std::to_string(k) + " is grain " + std::to_string(f.id(k)) +
+                                                   ", expected " + std::to_string(state_.id[static_cast<std::size_t>(k)]) + ")");
+  }
   const auto un = static_cast<std::size_t>(n);
   guarded([&] {
     backend_->set_hydro({f.fx().data(), un}, {f.fy().data(), un}, {f.torque().data(), un});
