@@ -55,6 +55,7 @@ v1::DemCoupled DemLink::couple(const std::string& lbm_endpoint, double dt_lb_s,
   c->set_timeout_ms(static_cast<std::uint32_t>(exchange_timeout.count()));
   link_.call("coupling to lbm_server", req, reply_);
   if (!reply_.has_dem_coupled()) throw RunError("dem_adapter answered the coupling request with something else");
+  exchange_timeout_ = exchange_timeout;
   return reply_.dem_coupled();
 }
 
@@ -65,7 +66,7 @@ v1::DemStatus DemLink::run_coupled(std::uint64_t cycles, const v1::DemLoad& load
   *r->mutable_load() = load;
   r->set_coupled(true);
   r->set_frozen(frozen);
-  link_.call("coupled run", req, reply_);
+  link_.call("coupled run", req, reply_, options_.request_timeout + exchange_timeout_);
   if (!reply_.has_dem_status()) throw RunError("dem_adapter answered run with something else");
   return reply_.dem_status();
 }

@@ -135,6 +135,30 @@ void kill_mid_run(const std::string& victim, const std::string& socket) {
 }
 
 TEST(Coupled, KilledLbmServerIsNamed) { kill_mid_run("lbm_server", "lbm.sock"); }
+
+// A hung (not dead) lbm_server: dem_adapter gives up on it first (half the
+// request timeout per exchange) and the orchestrator's line names it.
+TEST(Coupled, AHungLbmServerIsNamed) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "run";
+  auto orch = start_orchestrator(tmp.path(), "run " + coarse_case(5.0) + " --out " + quote(out.string()) +
+                                                 " --timeout 4");
+  for (int k = 0; k < 1000 && rows(out / "trajectory.csv") < 20; ++k) std::this_thread::sleep_for(10ms);
+  ASSERT_GE(rows(out / "trajectory.csv"), 20u) << slurp(tmp.path() / "stderr.txt");
+  const auto pids = processes_mentioning((out / "lbm.sock").string());
+  ASSERT_EQ(pids.size(), 1u);
+  ::kill(pids[0], SIGSTOP);
+  const auto st = orch.wait_for(20s);
+  ::kill(pids[0], SIGCONT);  // in case it is still there
+  ASSERT_TRUE(st.has_value()) << "the orchestrator did not end";
+  EXPECT_EQ(st->code, 1) << st->describe();
+  const std::string err = slurp(tmp.path() / "stderr.txt");
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("lbm_server did not answer within 2000 ms"), std::string::npos) << err;
+  EXPECT_EQ(summary(out)["status"], "failed");
+  for (int k = 0; k < 200 && !processes_mentioning(out.string()).empty(); ++k) std::this_thread::sleep_for(10ms);
+  EXPECT_TRUE(processes_mentioning(out.string()).empty());
+}
 TEST(Coupled, KilledDemAdapterIsNamed) { kill_mid_run("dem_adapter", "dem.sock"); }
 
 TEST(Coupled, CtrlCStopsBothChildrenAndKeepsTheRows) {

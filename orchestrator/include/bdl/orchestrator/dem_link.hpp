@@ -61,6 +61,10 @@ class DemLink {
   static PeerLinkOptions peer_options(const DemLinkOptions& o);
 
   DemLinkOptions options_;
+  // dem_adapter's per-exchange timeout (from couple()): a coupled run is
+  // given that much longer than a plain request, so that a silent lbm_server
+  // is reported by dem_adapter, naming it, before this side gives up.
+  std::chrono::milliseconds exchange_timeout_{0};
   PeerLink link_;
   bdl::v1::Reply reply_;
 };
