@@ -127,6 +127,11 @@ void PeerLink::call(const char* what, const v1::Request& request, v1::Reply& rep
                     std::optional<std::chrono::milliseconds> timeout) {
   throw_if_stopped();
   if (!client_) throw RunError(name_ + " is not connected (" + what + ")");
+  // A child that died while this side was not blocked (so no EINTR woke a
+  // wait) would otherwise cost a whole timeout: look before sending.
+  if (owns_server() && child_signalled()) {
+    if (auto st = child_.poll()) throw RunError(name_ + " " + st->describe() + " before " + what + child_end_text());
+  }
   try {
     if (timeout && *timeout != options_.request_timeout) {
       protocol::Client longer(*context_, endpoint_,
