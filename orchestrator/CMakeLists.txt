@@ -4,6 +4,7 @@ add_library(bdl_orchestrator
   src/biaxial.cpp
   src/case_schema.cpp
   src/child_process.cpp
+  src/coupling.cpp
   src/cli.cpp
   src/dem_link.cpp
   src/lbm_link.cpp

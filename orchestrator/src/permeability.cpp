@@ -77,7 +77,7 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
 
   // ---- the medium, in the DEM
   dem.configure(dem_config_of(c));
-  double porosity = 0, diameter = 0, reference = 0;
+  double porosity = 0, diameter = 0, reference = 0, dt_dem0 = 0;
   const char* reference_name = "";
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   bool array = c.dem.particles.layout.has_value();
@@ -94,7 +94,7 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
       l->add_diameter_m(diameter);
     }
     l->set_fixed(true);
-    dem.prepare(p);
+    dt_dem0 = dem.prepare(p).dt_dem0_s();
     porosity = al.porosity;
     x1 = al.width;
     y1 = al.height;
@@ -107,6 +107,7 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
     summary["gebart"] = reference;
   } else {
     const v1::DemPrepared prep = dem.prepare(dem_rectangle_prepare_of(c));
+    dt_dem0 = prep.dt_dem0_s();
     porosity = prep.void_ratio() / (1 + prep.void_ratio());
     diameter = 0.5 * (c.dem.particles.diameter.min_m + c.dem.particles.diameter.max_m);
     v1::DemState st;
@@ -161,16 +162,7 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
                porosity, lconf.nx(), lconf.ny(), h, c.lbm.tau, lconf.dt_s(), G, reference_name, reference);
 
   const v1::DemCoupled coupled = dem.couple(lbm.endpoint(), lconf.dt_s(), options.exchange_timeout);
-  json numerics;
-  numerics["h_m"] = h;
-  numerics["tau"] = c.lbm.tau;
-  numerics["nx"] = lconf.nx();
-  numerics["ny"] = lconf.ny();
-  numerics["dt_lb_s"] = lconf.dt_s();
-  numerics["dt_dem_s"] = coupled.dt_dem_s();
-  numerics["n_sub"] = coupled.sub_steps();
-  numerics["expected_mach"] = lconf.expected_mach();
-  numerics["max_mach"] = nullptr;
+  json numerics = coupled_numerics(c, lconf, coupled, dt_dem0);
   summary["numerics"] = numerics;
 
   // ---- to the steady state

@@ -163,35 +163,33 @@ int run_command(const RunOptions& o) {
     if (lo.endpoint.empty()) lo.server_program = lbm_server_program(o);
     return lo;
   };
+  // Logs where a peer is and returns its software version.
+  const auto announce = [](auto& link) {
+    const std::string v = link.peer_hello().software_version();
+    spdlog::info("{} at {} ({}{})", link.kPeerName, link.endpoint(), v,
+                 link.owns_server() ? ", log in " + link.log_path() : std::string());
+    return v;
+  };
   if (is_coupled(c.kind)) {
     return guarded([&] {
       LbmLink lbm(lbm_options());
-      server_version = lbm.peer_hello().software_version();
-      spdlog::info("lbm_server at {} ({}{})", lbm.endpoint(), server_version,
-                   lbm.owns_server() ? ", log in " + lbm.log_path() : std::string());
+      server_version = announce(lbm);
       DemLink dem(dem_options());
-      dem_version = dem.peer_hello().software_version();
-      spdlog::info("dem_adapter at {} ({}{})", dem.endpoint(), dem_version,
-                   dem.owns_server() ? ", log in " + dem.log_path() : std::string());
+      dem_version = announce(dem);
       try {
         // dem_adapter must give up on a silent lbm_server before the
         // orchestrator gives up on dem_adapter, so that the error names the
         // right process.
         const auto exchange_timeout = std::max(std::chrono::milliseconds(1000), o.request_timeout / 2);
+        CoupledRunOptions co;
+        co.terminal = stderr_is_terminal();
+        co.exchange_timeout = exchange_timeout;
         if (c.kind == Kind::sedimentation) {
-          SedimentationRunOptions so;
-          so.terminal = stderr_is_terminal();
-          so.exchange_timeout = exchange_timeout;
-          run_sedimentation(c, lbm, dem, *folder, summary, so);
+          run_sedimentation(c, lbm, dem, *folder, summary, co);
         } else if (c.kind == Kind::sand_production) {
-          SandProductionRunOptions so;
-          so.terminal = stderr_is_terminal();
-          so.exchange_timeout = exchange_timeout;
-          run_sand_production(c, lbm, dem, *folder, summary, so);
+          run_sand_production(c, lbm, dem, *folder, summary, co);
         } else {
-          PermeabilityRunOptions po;
-          po.terminal = stderr_is_terminal();
-          po.exchange_timeout = exchange_timeout;
+          PermeabilityRunOptions po{co};
           po.tolerance = c.permeability->tolerance;
           po.check_every = static_cast<std::uint64_t>(c.permeability->check_every);
           po.max_steps = static_cast<std::uint64_t>(c.permeability->max_steps);
@@ -216,16 +214,8 @@ int run_command(const RunOptions& o) {
   }
   if (uses_dem_only(c.kind)) {
     return guarded([&] {
-      DemLinkOptions dlo;
-      dlo.endpoint = o.dem_endpoint;
-      dlo.run_dir = folder->dir();
-      dlo.request_timeout = o.request_timeout;
-      dlo.backend = std::string(to_string(c.dem.backend));
-      if (dlo.endpoint.empty()) dlo.adapter_program = dem_adapter_program(o);
-      DemLink dem(dlo);
-      dem_version = dem.peer_hello().software_version();
-      spdlog::info("dem_adapter at {} ({}{})", dem.endpoint(), dem_version,
-                   dem.owns_server() ? ", log in " + dem.log_path() : std::string());
+      DemLink dem(dem_options());
+      dem_version = announce(dem);
       BiaxialRunOptions bo;
       bo.terminal = stderr_is_terminal();
       run_biaxial(c, dem, *folder, summary, bo);
@@ -233,15 +223,8 @@ int run_command(const RunOptions& o) {
     });
   }
   return guarded([&] {
-    LbmLinkOptions lo;
-    lo.endpoint = o.lbm_endpoint;
-    lo.run_dir = folder->dir();
-    lo.request_timeout = o.request_timeout;
-    if (lo.endpoint.empty()) lo.server_program = lbm_server_program(o);
-    LbmLink lbm(lo);
-    server_version = lbm.peer_hello().software_version();
-    spdlog::info("lbm_server at {} ({}{})", lbm.endpoint(), server_version,
-                 lbm.owns_server() ? ", log in " + lbm.log_path() : std::string());
+    LbmLink lbm(lbm_options());
+    server_version = announce(lbm);
     PoiseuilleRunOptions po;
     po.terminal = stderr_is_terminal();
     run_poiseuille(c, lbm, *folder, summary, po);

@@ -85,7 +85,7 @@ std::string snapshot_name(std::uint64_t cycle) {
 }  // namespace
 
 void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder, json& summary,
-                         const SandProductionRunOptions& options) {
+                         const CoupledRunOptions& options) {
   const ScheduleParams& sch = c.schedule;
   const auto& cat = c.criteria.catastrophic;
   if (sch.pressure_ramp_pa.empty()) throw RunError("schedule.pressure_ramp is empty");
@@ -126,16 +126,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   const v1::ConfigureReply lconf = lbm.configure(ring_lbm_config(c, prep.radius_m(), cavity_r));
   const v1::DemCoupled coupled = dem.couple(lbm.endpoint(), lconf.dt_s(), options.exchange_timeout);
   const std::uint32_t n_sub = coupled.sub_steps();
-  json numerics;
-  numerics["h_m"] = c.lbm.spacing_m;
-  numerics["tau"] = c.lbm.tau;
-  numerics["nx"] = lconf.nx();
-  numerics["ny"] = lconf.ny();
-  numerics["dt_lb_s"] = lconf.dt_s();
-  numerics["dt_dem_s"] = coupled.dt_dem_s();
-  numerics["dt_dem0_s"] = prep.dt_dem0_s();
-  numerics["n_sub"] = n_sub;
-  numerics["max_mach"] = nullptr;
+  json numerics = coupled_numerics(c, lconf, coupled, prep.dt_dem0_s());
   summary["numerics"] = numerics;
   spdlog::info("lattice {} x {}, h = {} m, tau = {}, dt_lb = {:.4e} s; n_sub = {}, dt_dem = {:.4e} s", lconf.nx(),
                lconf.ny(), c.lbm.spacing_m, c.lbm.tau, lconf.dt_s(), n_sub, coupled.dt_dem_s());
@@ -165,7 +156,6 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   v1::DemState state;
   v1::FieldReply field;
   std::vector<std::uint32_t> inside;
-  std::uint64_t grains_now = after_drilling;
 
   // The summary as of now: a run that fails later keeps its finished stages.
   const auto publish = [&] {
@@ -188,8 +178,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     summary["produced_total"] = produced_total;
     // Counted by dem_adapter, not derived: remaining + produced = after drilling.
     dem.state(state);
-    grains_now = static_cast<std::uint64_t>(state.id_size());
-    summary["grains_remaining"] = grains_now;
+    summary["grains_remaining"] = state.id_size();
     summary["stages"] = js;
   };
   double previous_sigma = c.dem.specimen.compaction.stress_pa;

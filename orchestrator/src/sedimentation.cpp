@@ -81,7 +81,7 @@ v1::DemPrepare layout_of(const Case& c) {
 }  // namespace
 
 void run_sedimentation(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder, json& summary,
-                       const SedimentationRunOptions& options) {
+                       const CoupledRunOptions& options) {
   const auto& sp = c.sedimentation.value();
   const double duration = sp.duration_s.value();
   const double d = c.dem.particles.diameter.max_m;
@@ -103,17 +103,7 @@ void run_sedimentation(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolde
   spdlog::info("grain of {} m at ({}, {}) m; dt_dem0 = {:.4e} s, n_sub = {}, dt_dem = {:.4e} s", d, sp.start_m[0],
                sp.start_m[1], prep.dt_dem0_s(), n_sub, coupled.dt_dem_s());
 
-  json numerics;
-  numerics["h_m"] = c.lbm.spacing_m;
-  numerics["tau"] = c.lbm.tau;
-  numerics["nx"] = lconf.nx();
-  numerics["ny"] = lconf.ny();
-  numerics["dt_lb_s"] = lconf.dt_s();
-  numerics["dt_dem0_s"] = prep.dt_dem0_s();
-  numerics["dt_dem_s"] = coupled.dt_dem_s();
-  numerics["n_sub"] = n_sub;
-  numerics["expected_mach"] = lconf.expected_mach();
-  numerics["max_mach"] = nullptr;
+  json numerics = coupled_numerics(c, lconf, coupled, prep.dt_dem0_s());
   numerics["cells_per_diameter"] = d / c.lbm.spacing_m;
   summary["numerics"] = numerics;
 

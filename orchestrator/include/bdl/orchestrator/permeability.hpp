@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "bdl/orchestrator/case.hpp"
+#include "bdl/orchestrator/coupling.hpp"
 
 namespace bdl::orchestrator {
 
@@ -49,10 +50,7 @@ struct ArrayLayout {
 // would touch (porosity below the array's closest packing).
 ArrayLayout array_layout(LayoutArray array, double porosity, double diameter_m, double spacing_m);
 
-struct PermeabilityRunOptions {
-  bool terminal = false;
-  double log_interval_s = 10.0;
-  std::chrono::milliseconds exchange_timeout{30000};
+struct PermeabilityRunOptions : CoupledRunOptions {
   std::uint64_t check_every = 500;     // LBM steps between checks of q
   double tolerance = 1e-5;             // relative change of q per check
   std::uint64_t max_steps = 200000;

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "bdl/orchestrator/case.hpp"
+#include "bdl/orchestrator/coupling.hpp"
 #include "bdl/v1/bdl.pb.h"
 
 namespace bdl::orchestrator {
@@ -46,13 +47,7 @@ std::string sanding_type(const std::vector<std::uint64_t>& produced_per_segment)
 // The lattice of a ring of radius `radius_m` with a cavity of `cavity_radius_m`.
 bdl::v1::LbmConfig ring_lbm_config(const Case& c, double radius_m, double cavity_radius_m);
 
-struct SandProductionRunOptions {
-  bool terminal = false;
-  double log_interval_s = 10.0;
-  std::chrono::milliseconds exchange_timeout{30000};
-};
-
 void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder,
-                         nlohmann::ordered_json& summary, const SandProductionRunOptions& options);
+                         nlohmann::ordered_json& summary, const CoupledRunOptions& options);
 
 }  // namespace bdl::orchestrator

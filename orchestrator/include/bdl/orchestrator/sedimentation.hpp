@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "bdl/orchestrator/case.hpp"
+#include "bdl/orchestrator/coupling.hpp"
 #include "bdl/v1/bdl.pb.h"
 
 namespace bdl::orchestrator {
@@ -50,15 +51,9 @@ double expected_settling_speed(const Case& c);
 // The lbm_server configuration of the container.
 bdl::v1::LbmConfig sedimentation_lbm_config(const Case& c);
 
-struct SedimentationRunOptions {
-  bool terminal = false;
-  double log_interval_s = 10.0;
-  std::chrono::milliseconds exchange_timeout{30000};
-};
-
 // Runs the case on a connected lbm_server and dem_adapter; fills `summary`
 // and writes trajectory.csv and timeseries.csv as it goes.
 void run_sedimentation(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder,
-                       nlohmann::ordered_json& summary, const SedimentationRunOptions& options);
+                       nlohmann::ordered_json& summary, const CoupledRunOptions& options);
 
 }  // namespace bdl::orchestrator
