@@ -48,4 +48,5 @@ endif()
 add_executable(coupled_bench coupled_bench.cpp)
 target_link_libraries(coupled_bench PRIVATE bdl::orchestrator bdl::test_support CLI11::CLI11 nlohmann_json::nlohmann_json
   bdl::warnings)
+target_compile_definitions(coupled_bench PRIVATE BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(coupled_bench lbm_server dem_adapter)

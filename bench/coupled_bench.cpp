@@ -3,6 +3,7 @@
 // tau = 0.521), over ipc:// and tcp://127.0.0.1 in the same run.
 //
 //   coupled_bench [--exchanges N] [--prepare-cycles N] [--lbm-threads N]
+//                 [--liggghts-script PATH]
 //
 // It starts lbm_server and dem_adapter (next to this executable) as separate
 // processes, prepares a bonded, drilled ring (a short compaction: the timing
@@ -10,7 +11,11 @@
 // under the ring load with the inner and outer pressure regions of DESIGN.md
 // section 7. dem_adapter reports the split (DemStatus): LBM = inside
 // lbm_server, DEM = the n_sub sub-steps, messaging = packing, transport and
-// unpacking (round trip minus LBM). One JSON object on standard output.
+// unpacking (round trip minus LBM). Then the two DEM backends side by side
+// over ipc:// with the same 2000 grains as discs, unbonded (what the
+// liggghts backend can model): native against LIGGGHTS (with the 2D
+// monolayer script), each from the same native-prepared packing. One JSON
+// object on standard output.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -19,6 +24,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
+#include <optional>
 #include <thread>
 
 #include "bdl/orchestrator/child_process.hpp"
@@ -68,18 +75,31 @@ v1::LbmConfig twhc_lbm(int threads) {
   return c;
 }
 
-nlohmann::ordered_json measure(const std::string& transport, LbmLink& lbm, DemLink& dem, std::uint64_t exchanges,
-                               std::uint64_t prepare_cycles, int lbm_threads) {
-  const v1::ConfigureReply lc = lbm.configure(twhc_lbm(lbm_threads));
-  dem.configure(bdl::test::study_dem_config(2000, 500, 42));  // the study's assembly, 500 N bonds
+struct Measure {
+  std::string transport = "ipc";
+  std::string backend = "native";
+  bool discs = false;  // unbonded discs instead of the study's bonded octagons
+  std::uint64_t exchanges = 200, prepare_cycles = 20000;
+  int lbm_threads = 1;
+};
+
+nlohmann::ordered_json measure(const Measure& m, LbmLink& lbm, DemLink& dem) {
+  const std::uint64_t exchanges = m.exchanges;
+  const v1::ConfigureReply lc = lbm.configure(twhc_lbm(m.lbm_threads));
+  v1::DemConfig dc = bdl::test::study_dem_config(2000, 500, 42);  // the study's assembly, 500 N bonds
+  if (m.discs) {
+    dc.mutable_particles()->set_circle(true);
+    dc.clear_bond();
+  }
+  dem.configure(dc);
   v1::DemPrepare p;
   p.mutable_ring()->set_outer_radius_m(0.060);
   p.mutable_ring()->set_cavity_diameter_m(0.020);
   p.mutable_compaction()->set_stress_pa(12.5e3);
   p.mutable_compaction()->set_friction(0.3);
   p.mutable_compaction()->set_target_void_ratio(0.2);
-  p.mutable_compaction()->set_max_cycles(prepare_cycles);
-  p.set_bond(true);
+  p.mutable_compaction()->set_max_cycles(m.prepare_cycles);
+  p.set_bond(!m.discs);
   p.set_drill(true);
   const v1::DemPrepared prep = dem.prepare(p);
   const v1::DemCoupled cp = dem.couple(lbm.endpoint(), lc.dt_s(), std::chrono::milliseconds(30000));
@@ -96,19 +116,21 @@ nlohmann::ordered_json measure(const std::string& transport, LbmLink& lbm, DemLi
   const double dem_s = (st.dem_wall_s() - warm.dem_wall_s()) / k;
   const double msg_s = (st.messaging_wall_s() - warm.messaging_wall_s()) / k;
   nlohmann::ordered_json j;
-  j["transport"] = transport;
+  j["transport"] = m.transport;
+  j["backend"] = m.backend;
   j["grains"] = prep.grains();
+  j["shape"] = m.discs ? "disc, unbonded" : "octagon, 500 N bonds";
   j["nx"] = lc.nx();
   j["ny"] = lc.ny();
   j["n_sub"] = n;
   j["exchanges"] = k;
-  j["lbm_threads"] = lbm_threads;
+  j["lbm_threads"] = m.lbm_threads;
   j["per_exchange_ms"] = {{"total", 1e3 * wall / k}, {"lbm", 1e3 * lbm_s}, {"dem", 1e3 * dem_s},
                           {"messaging", 1e3 * msg_s}};
   j["messaging_fraction"] = msg_s / (lbm_s + dem_s + msg_s);
   j["lbm_mlups"] = static_cast<double>(lc.nx()) * lc.ny() / lbm_s / 1e6;
   j["grain_steps_per_s"] = static_cast<double>(prep.grains()) * static_cast<double>(n) / dem_s;
-  std::cerr << "coupled_bench: " << transport << ": " << j["per_exchange_ms"].dump() << " messaging "
+  std::cerr << "coupled_bench: " << m.backend << " (" << j["shape"].get<std::string>() << ") over " << m.transport << ": " << j["per_exchange_ms"].dump() << " messaging "
             << 100 * j["messaging_fraction"].get<double>() << " %\n";
   return j;
 }
@@ -117,11 +139,12 @@ nlohmann::ordered_json measure(const std::string& transport, LbmLink& lbm, DemLi
 
 int main(int argc, char** argv) {
   CLI::App app{"coupled exchange timing at the TWHC problem size"};
-  std::uint64_t exchanges = 200, prepare_cycles = 20000;
-  int lbm_threads = 1;
-  app.add_option("--exchanges", exchanges, "timed exchanges per transport");
-  app.add_option("--prepare-cycles", prepare_cycles, "compaction cycles of the ring");
-  app.add_option("--lbm-threads", lbm_threads, "lbm_server solver threads");
+  Measure base;
+  std::string script = std::string(BDL_SOURCE_DIR) + "/cases/liggghts/monolayer_2d.in";
+  app.add_option("--exchanges", base.exchanges, "timed exchanges per run");
+  app.add_option("--prepare-cycles", base.prepare_cycles, "compaction cycles of the ring");
+  app.add_option("--lbm-threads", base.lbm_threads, "lbm_server solver threads");
+  app.add_option("--liggghts-script", script, "LIGGGHTS script of the liggghts backend run (empty: skip it)");
   CLI11_PARSE(app, argc, argv);
   const fs::path bin = fs::canonical("/proc/self/exe").parent_path();
   const fs::path dir = fs::temp_directory_path() / ("bdl-coupled-bench-" + std::to_string(::getpid()));
@@ -129,21 +152,27 @@ int main(int argc, char** argv) {
   nlohmann::ordered_json out;
   out["bench"] = "coupled_bench";
   out["runs"] = nlohmann::json::array();
+  // One run over ipc:// with children in `dir` (the liggghts input when given).
+  const auto ipc_run = [&](const Measure& m, std::optional<LiggghtsInput> liggghts) {
+    LbmLinkOptions lo;
+    lo.server_program = (bin / "lbm_server").string();
+    lo.run_dir = dir.string();
+    DemLinkOptions dlo;
+    dlo.adapter_program = (bin / "dem_adapter").string();
+    dlo.run_dir = dir.string();
+    dlo.backend = m.backend;
+    dlo.liggghts = std::move(liggghts);
+    LbmLink lbm(lo);
+    DemLink dem(dlo);
+    out["runs"].push_back(measure(m, lbm, dem));
+    dem.shutdown();
+    lbm.shutdown();
+  };
   try {
+    ipc_run(base, std::nullopt);
     {
-      LbmLinkOptions lo;
-      lo.server_program = (bin / "lbm_server").string();
-      lo.run_dir = dir.string();
-      DemLinkOptions dlo;
-      dlo.adapter_program = (bin / "dem_adapter").string();
-      dlo.run_dir = dir.string();
-      LbmLink lbm(lo);
-      DemLink dem(dlo);
-      out["runs"].push_back(measure("ipc", lbm, dem, exchanges, prepare_cycles, lbm_threads));
-      dem.shutdown();
-      lbm.shutdown();
-    }
-    {
+      Measure m = base;
+      m.transport = "tcp";
       auto ls = spawn_tcp_server((bin / "lbm_server").string(), {}, (dir / "lbm_tcp.log").string());
       auto ds = spawn_tcp_server((bin / "dem_adapter").string(), {"--backend", "native"}, (dir / "dem_tcp.log").string());
       LbmLinkOptions lo;
@@ -152,11 +181,23 @@ int main(int argc, char** argv) {
       dlo.endpoint = ds.endpoint;
       LbmLink lbm(lo);
       DemLink dem(dlo);
-      out["runs"].push_back(measure("tcp", lbm, dem, exchanges, prepare_cycles, lbm_threads));
+      out["runs"].push_back(measure(m, lbm, dem));
       dem.shutdown();
       lbm.shutdown();
       ls.process.wait_for(std::chrono::seconds(10));
       ds.process.wait_for(std::chrono::seconds(10));
+    }
+    Measure discs = base;
+    discs.discs = true;
+    ipc_run(discs, std::nullopt);
+    if (!script.empty()) {
+      std::ifstream in(script);
+      if (!in) throw std::runtime_error("cannot read the LIGGGHTS script " + script);
+      LiggghtsInput li;
+      li.script.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      li.script_name = script;
+      discs.backend = "liggghts";
+      ipc_run(discs, li);
     }
   } catch (const std::exception& e) {
     std::cerr << "coupled_bench: " << e.what() << "\n";

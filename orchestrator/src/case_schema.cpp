@@ -1074,6 +1074,17 @@ class Loader {
     if (good({"dem.backend", "dem.liggghts"}) && d.backend == DemBackend::liggghts && !d.liggghts) {
       fail("dem.liggghts.script", "missing: required for dem.backend liggghts");
     }
+    // What LIGGGHTS-PUBLIC cannot do is refused here, before any process starts.
+    if (good({"dem.backend"}) && d.backend == DemBackend::liggghts) {
+      if (good({"dem.bond"}) && d.bond)
+        fail("dem.bond", "not available with dem.backend liggghts: LIGGGHTS-PUBLIC has no breakable bond model "
+                         "(leave dem.bond out, or use dem.backend native)");
+      if (good({"dem.particles.shape"}) && d.particles.shape.type != ShapeType::circle)
+        fail("dem.particles.shape", "must be {circle: true} with dem.backend liggghts (its grains are spheres)");
+      if (kind == Kind::biaxial || kind == Kind::ucs)
+        fail("dem.backend", std::string("liggghts is not available for kind ") + std::string(to_string(kind)) +
+                                " (rectangle specimens between walls are native only)");
+    }
     if (good({"schedule.confining_stress"})) {
       const auto& s = c.schedule.confining_stress_pa;
       for (std::size_t i = 1; i < s.size(); ++i) {

@@ -22,6 +22,12 @@ DemLink::DemLink(const DemLinkOptions& options)
 v1::DemConfigured DemLink::configure(const v1::DemConfig& config) {
   v1::Request req;
   *req.mutable_configure_dem() = config;
+  if (options_.liggghts) {
+    auto* l = req.mutable_configure_dem()->mutable_liggghts();
+    l->set_script(options_.liggghts->script);
+    l->set_script_name(options_.liggghts->script_name);
+    l->set_log_path(options_.liggghts->log_path);
+  }
   link_.call("DEM configure", req, reply_);
   if (!reply_.has_dem_configured()) throw RunError("dem_adapter answered configure with something else");
   return reply_.dem_configured();

@@ -5,8 +5,10 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "bdl/orchestrator/biaxial.hpp"
@@ -74,9 +76,13 @@ int run_command(const RunOptions& o) {
   if (c.kind != Kind::poiseuille && !uses_dem_only(c.kind) && !is_coupled(c.kind)) {
     return error_line("kind '" + std::string(to_string(c.kind)) + "' is not available in this version");
   }
-  if ((uses_dem_only(c.kind) || is_coupled(c.kind)) && c.dem.backend != DemBackend::native) {
-    return error_line("dem.backend '" + std::string(to_string(c.dem.backend)) +
-                      "' is not available in this version (dem_adapter serves the native backend only)");
+  std::optional<LiggghtsInput> liggghts;
+  if ((uses_dem_only(c.kind) || is_coupled(c.kind)) && c.dem.backend == DemBackend::liggghts) {
+    liggghts.emplace();
+    liggghts->script_name = c.dem.liggghts->script;
+    std::ifstream in(liggghts->script_name, std::ios::binary);
+    if (!in) return error_line("dem.liggghts.script: cannot read '" + liggghts->script_name + "'");
+    liggghts->script.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
   if (c.kind == Kind::poiseuille && !o.dem_endpoint.empty()) {
     spdlog::warn("--dem {} is not used: kind {} has no particles", o.dem_endpoint, to_string(c.kind));
@@ -152,6 +158,10 @@ int run_command(const RunOptions& o) {
     dlo.run_dir = folder->dir();
     dlo.request_timeout = o.request_timeout;
     dlo.backend = std::string(to_string(c.dem.backend));
+    if (liggghts) {
+      dlo.liggghts = liggghts;
+      dlo.liggghts->log_path = (std::filesystem::absolute(folder->dir()) / "liggghts.log").string();
+    }
     if (dlo.endpoint.empty()) dlo.adapter_program = dem_adapter_program(o);
     return dlo;
   };

@@ -28,7 +28,7 @@ endif()
 # Both services in one process, counting heap allocations per exchange.
 if(TARGET bdl::dem_adapter AND TARGET bdl::lbm_service)
   add_executable(coupling_allocation_tests coupling_allocation_test.cpp)
-  target_link_libraries(coupling_allocation_tests PRIVATE bdl::dem_adapter bdl::lbm_service bdl::test_support
+  target_link_libraries(coupling_allocation_tests PRIVATE bdl::dem_backends bdl::lbm_service bdl::test_support
     GTest::gtest_main bdl::warnings)
   gtest_discover_tests(coupling_allocation_tests TEST_PREFIX "integration.coupling." DISCOVERY_TIMEOUT 30
     PROPERTIES TIMEOUT 120)

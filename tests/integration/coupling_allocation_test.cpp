@@ -17,6 +17,7 @@
 #include <new>
 #include <thread>
 
+#include "bdl/dem_adapter/backends.hpp"
 #include "bdl/dem_adapter/service.hpp"
 #include "bdl/lbm/service.hpp"
 #include "bdl/protocol/transport.hpp"

@@ -27,7 +27,8 @@ add_executable(sedimentation_validation_tests sedimentation_test.cpp)
 target_link_libraries(sedimentation_validation_tests PRIVATE bdl::test_support nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(sedimentation_validation_tests PRIVATE
   BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
-  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BDL_HAVE_LIGGGHTS=$<BOOL:${LIGGGHTS_FOUND}>)
 add_dependencies(sedimentation_validation_tests orchestrator lbm_server dem_adapter)
 gtest_discover_tests(sedimentation_validation_tests TEST_PREFIX "validation.sedimentation." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 300)
@@ -45,7 +46,8 @@ add_executable(sand_production_validation_tests sand_production_test.cpp)
 target_link_libraries(sand_production_validation_tests PRIVATE bdl::test_support nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(sand_production_validation_tests PRIVATE
   BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
-  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BDL_HAVE_LIGGGHTS=$<BOOL:${LIGGGHTS_FOUND}>)
 add_dependencies(sand_production_validation_tests orchestrator lbm_server dem_adapter)
 gtest_discover_tests(sand_production_validation_tests TEST_PREFIX "validation.sand_production." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 600)

@@ -26,15 +26,35 @@
 // two stages. Unbonded against the weakest
 // bonds (B1, 50 N) is not checked: at this size the two produce about as
 // much (the 50 N bonds near the cavity break while drilled and loaded).
+//
+// The two DEM backends on one case (cases/ci/sand_production_unbonded.yaml:
+// the same ring with discs and no bonds; the liggghts run changes only
+// dem.backend and dem.liggghts.script). Both start from the same packing
+// (the liggghts backend takes over the native preparation), with the same
+// linear springs and friction; they differ in damping (native: local
+// damping 0.1; LIGGGHTS: a normal dashpot of damping ratio 0.1 / pi) and in
+// the integrator. Compared over the first stress level (25 kPa, outer
+// pressure 0, 1.5, 3 kPa), by the production curve per constant-pressure
+// segment. Tolerance: the cumulative count after each segment may differ by
+// max(4, 60 %) and the totals by a factor of 2. The counts are about ten
+// grains: two independent Poisson counts of ten differ by more than 4 one
+// time in five, and the damping models differ, so tighter would test
+// chance; a lost force scale or a produced grain left in one solver shows
+// as a factor of several. Measured on this build: native 4, 5, 9 and
+// LIGGGHTS 4, 7, 13 after the three segments. Beyond 25 kPa they part: at
+// 50 kPa native adds 2 grains and the LIGGGHTS ring turns catastrophic (27),
+// with the lattice at Mach 0.25 (docs/validation.md).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "bdl/test/run_case.hpp"
 
@@ -100,6 +120,45 @@ TEST(SandProduction, LargerCavityProducesMoreAndTensileBreaksLieNearer) {
   EXPECT_GT(rs, 0.0);
   EXPECT_LT(rt, rs);
   EXPECT_EQ(b1.at("initiation_stress").get<double>(), 25e3);
+}
+
+std::vector<std::uint64_t> cumulative_by_segment(const nlohmann::json& stage) {
+  std::vector<std::uint64_t> out;
+  std::uint64_t n = 0;
+  for (const auto& p : stage.at("produced_per_segment")) out.push_back(n += p.get<std::uint64_t>());
+  return out;
+}
+
+TEST(SandProduction, NativeAndLiggghtsBackendsProduceAlikeFromOneCaseFile) {
+  if (!BDL_HAVE_LIGGGHTS) GTEST_SKIP() << "built without libliggghts-dev";
+  const std::string one = "--set 'schedule.confining_stress=[25e3]' ";
+  const auto run = [&](const std::string& tag, const std::string& extra) {
+    return bdl::test::run_orchestrator_case(BDL_ORCHESTRATOR_EXE, BDL_SOURCE_DIR,
+                                            "cases/ci/sand_production_unbonded.yaml", "sp-" + tag, one + extra);
+  };
+  const auto native = run("native", "");
+  const auto lg = run("liggghts", std::string("--set dem.backend=liggghts --set dem.liggghts.script=") + BDL_SOURCE_DIR +
+                                      "/cases/liggghts/monolayer_2d.in");
+  expect_conserved(native, "native");
+  expect_conserved(lg, "liggghts");
+  EXPECT_EQ(native.at("specimen").at("grains_after_drilling"), lg.at("specimen").at("grains_after_drilling"))
+      << "the two backends start from different packings";
+  ASSERT_EQ(native.at("stages").size(), 1u);
+  ASSERT_EQ(lg.at("stages").size(), 1u);
+  const auto a = cumulative_by_segment(native["stages"][0]), b = cumulative_by_segment(lg["stages"][0]);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    std::printf("after segment %zu: native %llu, liggghts %llu\n", k + 1, static_cast<unsigned long long>(a[k]),
+                static_cast<unsigned long long>(b[k]));
+    const double d = std::abs(static_cast<double>(a[k]) - static_cast<double>(b[k]));
+    EXPECT_LE(d, std::max(4.0, 0.6 * static_cast<double>(std::max(a[k], b[k])))) << "segment " << k + 1;
+  }
+  const double na = static_cast<double>(a.back()), nb = static_cast<double>(b.back());
+  EXPECT_GT(na, 0.0);
+  EXPECT_GT(nb, 0.0);
+  EXPECT_LE(std::max(na, nb), 2.0 * std::min(na, nb));
+  EXPECT_EQ(native.at("initiation_stress").get<double>(), 25e3);
+  EXPECT_EQ(lg.at("initiation_stress").get<double>(), 25e3);
 }
 
 }  // namespace

@@ -15,6 +15,11 @@
 // for a bias: a lost buoyancy term (five times the effective weight) or a
 // drag of the wrong sign fails it by far. The 20-gon inscribed in the
 // same circle must settle within 3 % of the disc (the criterion).
+// The same disc as a LIGGGHTS sphere (dem.backend liggghts, the 2D and 3D
+// monolayer scripts of cases/liggghts/) must settle within 3 % of the
+// native disc and of the band: the sphere's force scaling is exact, so the
+// margin is for LIGGGHTS's integrator (velocity Verlet against the native
+// central difference), not for the scaling.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -69,6 +74,22 @@ TEST(Sedimentation, TwentyGonSettlesLikeTheDisc) {
   // Inscribed in the disc's circle it is a little smaller and lighter: it
   // cannot settle faster by more than the discretisation noise.
   EXPECT_LT(ug, ud * 1.005);
+}
+
+TEST(Sedimentation, LiggghtsSphereSettlesLikeTheNativeDisc) {
+  if (!BDL_HAVE_LIGGGHTS) GTEST_SKIP() << "built without libliggghts-dev";
+  const auto disc = run_case("disc-lgref", "");
+  const double ud = disc.at("terminal_velocity").get<double>();
+  for (const char* script : {"monolayer_2d.in", "monolayer_3d.in"}) {
+    const auto sphere = run_case(std::string("lg-") + script, std::string("--set dem.backend=liggghts --set "
+                                                                          "dem.liggghts.script=") +
+                                                                  BDL_SOURCE_DIR + "/cases/liggghts/" + script);
+    const double us = sphere.at("terminal_velocity").get<double>();
+    std::printf("LIGGGHTS sphere (%s): %.5f m/s, native disc %.5f m/s, ratio %.5f\n", script, us, ud, us / ud);
+    EXPECT_NEAR(us / ud, 1.0, kTolerance) << script;
+    EXPECT_GT(us, kBandLow * (1 - kTolerance)) << script;
+    EXPECT_LT(us, kBandHigh * (1 + kTolerance)) << script;
+  }
 }
 
 }  // namespace

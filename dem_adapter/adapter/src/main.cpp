@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 
+#include "bdl/dem_adapter/backends.hpp"
 #include "bdl/dem_adapter/service.hpp"
 #include "bdl/protocol/transport.hpp"
 
@@ -15,7 +16,7 @@ extern "C" void on_signal(int) { g_stop = 1; }
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bdl DEM adapter (native polygon DEM; LIGGGHTS planned)"};
+  CLI::App app{"bdl DEM adapter (native polygon DEM; LIGGGHTS 3.8 as a library)"};
   std::string backend_name;
   std::string bind;
   std::string level = "info";

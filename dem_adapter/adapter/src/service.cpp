@@ -46,12 +46,6 @@ const char* shape_name(const ParticleSpec& p) {
 
 }  // namespace
 
-std::unique_ptr<Backend> make_backend(const std::string& name) {
-  if (name == "native") return std::make_unique<NativeBackend>();
-  if (name == "liggghts") throw std::invalid_argument("the liggghts backend is not built in this version");
-  throw std::invalid_argument("unknown backend '" + name + "' (native | liggghts)");
-}
-
 Config config_from_wire(const v1::DemConfig& c) {
   Config out;
   if (!c.has_material()) invalid("dem_adapter: DemConfig.material is missing");
@@ -91,6 +85,11 @@ Config config_from_wire(const v1::DemConfig& c) {
   out.fluid_density = c.fluid_density_kg_m3();
   if (!(out.fluid_density >= 0) || !std::isfinite(out.fluid_density))
     invalid("dem_adapter: fluid density must be >= 0");
+  if (c.has_liggghts()) {
+    out.script = c.liggghts().script();
+    out.script_name = c.liggghts().script_name();
+    out.log_path = c.liggghts().log_path();
+  }
   return out;
 }
 

@@ -306,23 +306,44 @@ RingBoundary::RingBoundary(Vec2 centre, double sector_width) : centre_(centre), 
   if (!(sector_width > 0)) throw std::invalid_argument("ring boundary: sector width must be > 0");
 }
 
-void RingBoundary::detect(const World& world) {
+namespace {
+// Entry of `id` in ascending `ids`, or -1.
+std::ptrdiff_t entry_of(std::span<const std::uint32_t> ids, std::uint32_t id) {
+  const auto it = std::lower_bound(ids.begin(), ids.end(), id);
+  return it != ids.end() && *it == id ? it - ids.begin() : -1;
+}
+}  // namespace
+
+const RingGrains& RingBoundary::view(const World& world, bool with_touching) const {
+  const std::size_t n = world.size();
+  reach_.resize(n);
+  half_size_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    reach_[i] = world.shape(i).bounding_radius();
+    half_size_[i] = 0.5 * world.shape(i).equivalent_diameter();
+  }
+  touching_.assign(with_touching ? n : 0, 0);
+  if (with_touching)
+    for (const Contact& c : world.contacts()) {
+      touching_[world.index_of(c.a)] = 1;
+      touching_[world.index_of(c.b)] = 1;
+    }
+  view_ = {world.ids(), world.x(), world.y(), reach_, half_size_, touching_};
+  return view_;
+}
+
+void RingBoundary::detect(const World& world) { detect(view(world, prefer_touching_)); }
+
+void RingBoundary::detect(const RingGrains& g) {
   ids_.clear();
   share_.clear();
-  const std::size_t n = world.size();
+  const std::size_t n = g.id.size();
   if (n == 0) return;
-  const auto x = world.x(), y = world.y();
   double r_out = 0;
   for (std::size_t i = 0; i < n; ++i)
-    r_out = std::max(r_out, std::hypot(x[i] - centre_.x, y[i] - centre_.y) + world.shape(i).bounding_radius());
+    r_out = std::max(r_out, std::hypot(g.x[i] - centre_.x, g.y[i] - centre_.y) + g.reach[i]);
   sectors_ = std::max(8, static_cast<int>(std::lround(2 * kPi * r_out / sector_width_)));
-  // Grains touching another grain (or bonded to one) as of the last step.
-  std::vector<char> touching(n, 0);
-  if (prefer_touching_)
-    for (const Contact& c : world.contacts()) {
-      touching[world.index_of(c.a)] = 1;
-      touching[world.index_of(c.b)] = 1;
-    }
+  const bool prefer = prefer_touching_ && g.touching.size() == n;
   // Per sector: the outermost (touching) grain, else the outermost grain. A
   // loose grain lying outside the assembly is left unloaded: loaded, it
   // would cross the gap at an ever higher speed and hit the assembly (with
@@ -331,13 +352,14 @@ void RingBoundary::detect(const World& world) {
   std::vector<std::int64_t> best(ns, -1), best_loose(ns, -1);
   std::vector<double> best_r(ns, -1), best_loose_r(ns, -1);
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = x[i] - centre_.x, dy = y[i] - centre_.y;
+    const double dx = g.x[i] - centre_.x, dy = g.y[i] - centre_.y;
     const double r = std::hypot(dx, dy);
     double a = std::atan2(dy, dx);
     if (a < 0) a += 2 * kPi;
     const auto s = std::min(ns - 1, static_cast<std::size_t>(a / (2 * kPi) * sectors_));
-    auto& b = touching[i] ? best : best_loose;
-    auto& br = touching[i] ? best_r : best_loose_r;
+    const bool touching = !prefer || g.touching[i];
+    auto& b = touching ? best : best_loose;
+    auto& br = touching ? best_r : best_loose_r;
     if (r > br[s]) {
       br[s] = r;
       b[s] = static_cast<std::int64_t>(i);
@@ -352,21 +374,26 @@ void RingBoundary::detect(const World& world) {
   for (std::size_t s = 0; s < best.size(); ++s) {
     if (best[s] < 0) continue;
     const auto i = static_cast<std::size_t>(best[s]);
-    ids_.push_back(world.ids()[i]);
-    share_.push_back(dtheta * (best_r[s] + 0.5 * world.shape(i).equivalent_diameter()));
+    ids_.push_back(g.id[i]);
+    share_.push_back(dtheta * (best_r[s] + g.half_size[i]));
   }
 }
 
 void RingBoundary::apply(World& world, double stress) const {
   auto fx = world.fx_ext();
   auto fy = world.fy_ext();
+  forces(view(world, false), stress, world.params().depth, fx, fy);
+}
+
+void RingBoundary::forces(const RingGrains& g, double stress, double depth, std::span<double> fx,
+                          std::span<double> fy) const {
   std::fill(fx.begin(), fx.end(), 0.0);
   std::fill(fy.begin(), fy.end(), 0.0);
-  const double depth = world.params().depth;
   for (std::size_t k = 0; k < ids_.size(); ++k) {
-    if (!world.contains(ids_[k])) continue;
-    const std::size_t i = world.index_of(ids_[k]);
-    const Vec2 d{world.x()[i] - centre_.x, world.y()[i] - centre_.y};
+    const std::ptrdiff_t e = entry_of(g.id, ids_[k]);
+    if (e < 0) continue;
+    const auto i = static_cast<std::size_t>(e);
+    const Vec2 d{g.x[i] - centre_.x, g.y[i] - centre_.y};
     const double r = norm(d);
     if (!(r > 0)) continue;
     const double f = stress * share_[k] * depth;
@@ -375,15 +402,18 @@ void RingBoundary::apply(World& world, double stress) const {
   }
 }
 
-double RingBoundary::area(const World& world) const {
+double RingBoundary::area(const World& world) const { return area(view(world, false)); }
+
+double RingBoundary::area(const RingGrains& g) const {
   std::vector<Vec2> pts;
   for (std::uint32_t gid : ids_) {
-    if (!world.contains(gid)) continue;
-    const std::size_t i = world.index_of(gid);
-    const Vec2 d{world.x()[i] - centre_.x, world.y()[i] - centre_.y};
+    const std::ptrdiff_t e = entry_of(g.id, gid);
+    if (e < 0) continue;
+    const auto i = static_cast<std::size_t>(e);
+    const Vec2 d{g.x[i] - centre_.x, g.y[i] - centre_.y};
     const double r = norm(d);
     if (!(r > 0)) continue;
-    pts.push_back(centre_ + ((r + 0.5 * world.shape(i).equivalent_diameter()) / r) * d);
+    pts.push_back(centre_ + ((r + g.half_size[i]) / r) * d);
   }
   if (pts.size() < 3) return 0;
   double a2 = 0;

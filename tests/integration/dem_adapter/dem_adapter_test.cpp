@@ -2,8 +2,7 @@
 // malformed-frame and SIGTERM checks are in server_contract_test.cpp):
 // requests out of order, a small bonded and drilled ring (150 octagons
 // compacted at 12.5 kPa with friction 0.3) prepared, run under its ring
-// stress, queried and thinned, and the liggghts backend refused at start with
-// one line.
+// stress, queried and thinned; the liggghts backend's refusals.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -226,13 +225,38 @@ TEST(DemAdapter, RingIsPreparedRunUnderItsStressQueriedAndThinned) {
   EXPECT_EQ(adapter.wait_exit(5s), 0);
 }
 
-TEST(DemAdapter, LiggghtsBackendIsRefusedAtStartWithOneLine) {
+// The liggghts backend starts where libliggghts was built in; what
+// LIGGGHTS-PUBLIC cannot do (bonds, polygons) is refused at configure, in
+// one line, and the process keeps serving.
+TEST(DemAdapter, LiggghtsBackendRefusesBondsAndPolygonsInOneLine) {
   AdapterProcess adapter("liggghts");
-  const int rc = adapter.wait_exit(5s);
-  EXPECT_EQ(rc, 2);
-  const auto lines = adapter.stderr_lines();
-  ASSERT_EQ(lines.size(), 1u);
-  EXPECT_EQ(lines[0], "dem_adapter: the liggghts backend is not built in this version");
+  protocol::Context ctx;
+  protocol::Client client(ctx, adapter.endpoint(), options());
+  connect(client);
+  v1::Request req;
+  v1::Reply rep;
+  *req.mutable_configure_dem() = small_config();  // bonded octagons
+  req.mutable_configure_dem()->mutable_liggghts()->set_script("units si\n");
+  try {
+    client.call(req, rep);
+    FAIL() << "a bonded configuration was accepted";
+  } catch (const protocol::RemoteError& e) {
+    EXPECT_EQ(e.code(), v1::Error::CODE_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(e.what()).find("the liggghts backend has no breakable bonds"), std::string::npos)
+        << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+  }
+  req.mutable_configure_dem()->clear_bond();
+  try {
+    client.call(req, rep);
+    FAIL() << "octagons were accepted";
+  } catch (const protocol::RemoteError& e) {
+    EXPECT_NE(std::string(e.what()).find("set dem.particles.shape to {circle: true}"), std::string::npos)
+        << e.what();
+  }
+  req.mutable_shutdown();
+  client.call(req, rep);
+  EXPECT_EQ(adapter.wait_exit(5s), 0);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "bdl/dem_adapter/native_backend.hpp"
+#include "bdl/dem_adapter/backends.hpp"
 #include "bdl/dem_adapter/service.hpp"
 #include "bdl/protocol/transport.hpp"
 #include "bdl/test/dem_config.hpp"
@@ -96,11 +97,16 @@ TEST(AdapterService, HelloComesFirstAndBackendsAreNamed) {
   req.mutable_shutdown();
   EXPECT_FALSE(s.handle(req, rep));
   EXPECT_TRUE(rep.has_ack());
-  try {
-    (void)make_backend("liggghts");
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()), "the liggghts backend is not built in this version");
+  if (has_liggghts_backend()) {
+    EXPECT_STREQ(make_backend("liggghts")->name(), "liggghts");
+  } else {
+    try {
+      (void)make_backend("liggghts");
+      FAIL();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "the liggghts backend is not built here (libliggghts-dev was not found at build time)");
+    }
   }
   EXPECT_THROW((void)make_backend("lammps"), std::invalid_argument);
 }

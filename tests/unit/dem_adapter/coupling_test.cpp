@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "bdl/dem_adapter/backends.hpp"
 #include "bdl/dem_adapter/service.hpp"
 #include "bdl/protocol/transport.hpp"
 

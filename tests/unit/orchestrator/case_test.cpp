@@ -266,6 +266,24 @@ TEST(CaseLoad, CrossChecks) {
   const auto liggghts = try_parse_case("name: s\nkind: sand_production\ndem: {backend: liggghts}\n", "c.yaml");
   EXPECT_TRUE(has_line(liggghts, "c.yaml:3: key 'dem.liggghts.script': missing: required for dem.backend liggghts"))
       << joined(liggghts);
+  // What LIGGGHTS-PUBLIC cannot do, refused at validation.
+  const std::string lg = "name: s\nkind: sand_production\ndem:\n  backend: liggghts\n  liggghts: {script: a.in}\n";
+  const auto bonded = try_parse_case(lg + "  bond: {tensile_strength: 50, shear_strength: 50}\n  particles: {shape: "
+                                          "{circle: true}}\n", "c.yaml");
+  EXPECT_TRUE(has_line(bonded, "c.yaml:6: key 'dem.bond': not available with dem.backend liggghts: LIGGGHTS-PUBLIC "
+                               "has no breakable bond model (leave dem.bond out, or use dem.backend native)"))
+      << joined(bonded);
+  const auto octagons = try_parse_case(lg, "c.yaml");
+  EXPECT_NE(joined(octagons).find("'dem.particles.shape': must be {circle: true} with dem.backend liggghts"),
+            std::string::npos)
+      << joined(octagons);
+  const auto discs = try_parse_case(lg + "  particles: {shape: {circle: true}}\n", "c.yaml");
+  EXPECT_TRUE(discs.ok()) << joined(discs);
+  const auto biaxial = try_parse_case("name: s\nkind: biaxial\ndem:\n  backend: liggghts\n  liggghts: {script: a.in}\n"
+                                      "  particles: {shape: {circle: true}}\n  specimen: {width: 0.07, height: 0.14}\n"
+                                      "biaxial: {confining_stress: 5.0e4}\n",
+                                      "c.yaml");
+  EXPECT_NE(joined(biaxial).find("liggghts is not available for kind biaxial"), std::string::npos) << joined(biaxial);
   const auto sed = try_parse_case("name: s\nkind: sedimentation\nsedimentation: {duration: 1.0}\n", "c.yaml");
   EXPECT_FALSE(sed.ok());
   EXPECT_NE(joined(sed).find("'dem.particles.count': must be 1 for kind sedimentation"), std::string::npos)
@@ -321,7 +339,7 @@ TEST(CaseYaml, EmittedCaseLoadsAsTheSameStruct) {
       "kind: sand_production\n"
       "seed: 12345\n"
       "dem:\n"
-      "  backend: liggghts\n"
+      "  backend: native\n"
       "  liggghts: {script: cases/liggghts/ring.in}\n"
       "  bond: {tensile_strength: 500, shear_strength: 400}\n"
       "  particles:\n"

@@ -276,19 +276,17 @@ TEST(Run, ASignalStopsTheRun) {
   EXPECT_EQ(s["error"], "interrupted by SIGTERM");
 }
 
-TEST(Run, TheLiggghtsBackendIsNotAvailableYet) {
+TEST(Run, AnUnreadableLiggghtsScriptStartsNothing) {
   TempDir tmp;
   RunOptions o;
-  o.case_path = write_case(tmp.path(), "name: b\nkind: sand_production\ndem: {backend: liggghts, liggghts: {script: "
-                                       "ring.in}}\noutput: {dir: " +
+  o.case_path = write_case(tmp.path(), "name: b\nkind: sand_production\ndem: {backend: liggghts, particles: {shape: "
+                                       "{circle: true}}, liggghts: {script: no/such/ring.in}}\noutput: {dir: " +
                                            (tmp.path() / "out").string() + "}\n")
                     .string();
   testing::internal::CaptureStderr();
   EXPECT_EQ(run_command(o), 1);
   const std::string err = testing::internal::GetCapturedStderr();
-  EXPECT_EQ(err,
-            "orchestrator: error: dem.backend 'liggghts' is not available in this version (dem_adapter serves the "
-            "native backend only)\n");
+  EXPECT_EQ(err, "orchestrator: error: dem.liggghts.script: cannot read 'no/such/ring.in'\n");
   EXPECT_FALSE(fs::exists(tmp.path() / "out"));  // nothing started, nothing written
 }
 

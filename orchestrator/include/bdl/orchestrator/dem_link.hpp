@@ -14,11 +14,19 @@
 
 namespace bdl::orchestrator {
 
+// The liggghts backend's input, sent with every configure.
+struct LiggghtsInput {
+  std::string script;       // the script's text
+  std::string script_name;  // its path as the case gives it
+  std::string log_path;     // LIGGGHTS's log (in the run folder); empty: none
+};
+
 struct DemLinkOptions {
   std::string endpoint;         // connect here when set (--dem); else start a child
   std::string adapter_program;  // the dem_adapter executable for a child
   std::string backend = "native";  // --backend of the child
   std::string run_dir;          // the child's dem.sock and dem_adapter.log go here
+  std::optional<LiggghtsInput> liggghts;  // backend liggghts
   std::chrono::milliseconds request_timeout{60000};
   std::chrono::milliseconds prepare_timeout{1800000};  // compaction of a large specimen
   std::chrono::milliseconds start_timeout{15000};

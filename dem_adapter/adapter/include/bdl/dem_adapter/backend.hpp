@@ -64,6 +64,8 @@ struct Config {
   // gravity times (1 - fluid_density / density) (buoyancy; the lattice has
   // no hydrostatic pressure gradient to supply it).
   double fluid_density = 0;
+  // The liggghts backend's input script (its text) and log; native ignores them.
+  std::string script, script_name, log_path;
 };
 
 struct Configured {

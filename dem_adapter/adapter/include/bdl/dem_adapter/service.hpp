@@ -15,10 +15,6 @@
 
 namespace bdl::dem_adapter {
 
-// The backend named on the command line: "native"; "liggghts" is not built
-// in this version. Throws std::invalid_argument with a one-line reason.
-std::unique_ptr<Backend> make_backend(const std::string& name);
-
 // Wire to backend conversions (SI both sides). Throw protocol::RequestError
 // (CODE_INVALID_ARGUMENT) for what cannot be converted.
 Config config_from_wire(const v1::DemConfig& config);

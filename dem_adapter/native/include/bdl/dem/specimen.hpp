@@ -143,6 +143,17 @@ double rectangle_void_ratio(const World& world, const RectangleWalls& walls);
 CompactionResult compact_rectangle(World& world, const RectangleWalls& walls, const CompactionParams& params);
 
 // ---- ring -------------------------------------------------------------------------
+// The grains a ring boundary is found among, for engines other than World
+// (the LIGGGHTS backend's spheres): entry k of every span is one grain, ids
+// ascending.
+struct RingGrains {
+  std::span<const std::uint32_t> id;
+  std::span<const double> x, y;       // m, centroid
+  std::span<const double> reach;      // m, bounding radius (how far out the grain reaches)
+  std::span<const double> half_size;  // m, half the equivalent diameter (the share's radius)
+  std::span<const char> touching;     // 1: touches or is bonded to another grain; empty: not known
+};
+
 class RingBoundary {
  public:
   // sector_width (m): arc length of a sector at the boundary, about one mean diameter.
@@ -152,6 +163,7 @@ class RingBoundary {
   // of the last step), the outermost grain only where no grain of the sector
   // touches one.
   void detect(const World& world);
+  void detect(const RingGrains& grains);
   // Off on construction and while compact_ring compacts (in a loose or
   // vibrating assembly the outermost grains are often in flight); turned on
   // by compact_ring once the assembly has settled, and left on. A loose
@@ -162,19 +174,31 @@ class RingBoundary {
   // Sets the external force of every grain: sigma * share * depth towards the
   // centre for the boundary grains, zero for the others (torques untouched).
   void apply(World& world, double stress) const;
+  // The same forces (N, for `depth` m) into fx, fy by entry of `grains`;
+  // boundary grains no longer among them are skipped.
+  void forces(const RingGrains& grains, double stress, double depth, std::span<double> fx,
+              std::span<double> fy) const;
   std::span<const std::uint32_t> grains() const { return ids_; }  // boundary grain ids, sector order
   // Area inside the polygon through the boundary grains' outer points (m^2).
   double area(const World& world) const;
+  double area(const RingGrains& grains) const;
   double total_share() const;  // m, sum of the shares (about the perimeter)
   Vec2 centre() const { return centre_; }
 
  private:
+  // A World seen as RingGrains; the buffers are kept so that re-detection
+  // in a steady run does not allocate.
+  const RingGrains& view(const World& world, bool with_touching) const;
+
   Vec2 centre_;
   double sector_width_;
   int sectors_ = 0;
   bool prefer_touching_ = false;
   std::vector<std::uint32_t> ids_;
   std::vector<double> share_;
+  mutable std::vector<double> reach_, half_size_;
+  mutable std::vector<char> touching_;
+  mutable RingGrains view_;
 };
 
 double ring_void_ratio(const World& world, const RingBoundary& boundary);
