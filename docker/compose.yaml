@@ -17,7 +17,8 @@ services:
 
   dem:
     <<: *bdl
-    command: ["dem_adapter", "--backend", "native", "--bind", "tcp://0.0.0.0:5556"]
+    # BDL_DEM_BACKEND=liggghts serves the LIGGGHTS backend (the case must say dem.backend: liggghts too).
+    command: ["dem_adapter", "--backend", "${BDL_DEM_BACKEND:-native}", "--bind", "tcp://0.0.0.0:5556"]
 
   orchestrator:
     <<: *bdl
