@@ -180,12 +180,24 @@ int run_command(const RunOptions& o) {
                  link.owns_server() ? ", log in " + link.log_path() : std::string());
     return v;
   };
+  // A dem_adapter given by --dem was started by someone else: it must serve
+  // the case's backend (its Hello says which, "bdl dem_adapter (NAME)").
+  const auto check_backend = [&](const DemLink& dem, const std::string& version) {
+    const std::string want = std::string(to_string(c.dem.backend));
+    if (version.size() > 2 && version.back() == ')' && version.find(" (" + want + ")") == std::string::npos) {
+      const auto open = version.rfind('(');
+      throw RunError("dem_adapter at " + dem.endpoint() + " serves the " +
+                     version.substr(open + 1, version.size() - open - 2) + " backend; the case asks for dem.backend " +
+                     want);
+    }
+  };
   if (is_coupled(c.kind)) {
     return guarded([&] {
       LbmLink lbm(lbm_options());
       server_version = announce(lbm);
       DemLink dem(dem_options());
       dem_version = announce(dem);
+      check_backend(dem, dem_version);
       try {
         // dem_adapter must give up on a silent lbm_server before the
         // orchestrator gives up on dem_adapter, so that the error names the
@@ -226,6 +238,7 @@ int run_command(const RunOptions& o) {
     return guarded([&] {
       DemLink dem(dem_options());
       dem_version = announce(dem);
+      check_backend(dem, dem_version);
       BiaxialRunOptions bo;
       bo.terminal = stderr_is_terminal();
       run_biaxial(c, dem, *folder, summary, bo);

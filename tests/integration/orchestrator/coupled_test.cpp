@@ -218,6 +218,29 @@ TEST(Coupled, AWrongEndpointGivesOneLine) {
   EXPECT_NE(err.find("nobody.sock"), std::string::npos) << err;
 }
 
+// A dem_adapter started by someone else must serve the case's backend.
+TEST(Coupled, AnAdapterOfAnotherBackendGivesOneLine) {
+  TempDir tmp;
+  auto lbm = spawn_tcp_server(kLbmServer, {}, (tmp.path() / "lbm_tcp.log").string());
+  auto dem = spawn_tcp_server(kDemAdapter, {"--backend", "native"}, (tmp.path() / "dem_tcp.log").string());
+  ASSERT_FALSE(lbm.endpoint.empty() || dem.endpoint.empty());
+  const fs::path out = tmp.path() / "run";
+  auto orch = start_orchestrator(tmp.path(), "run " + coarse_case(0.01) + " --out " + quote(out.string()) + " --lbm " +
+                                                 lbm.endpoint + " --dem " + dem.endpoint +
+                                                 " --set dem.backend=liggghts --set dem.liggghts.script=" +
+                                                 std::string(BDL_SOURCE_DIR) + "/cases/liggghts/monolayer_2d.in");
+  const auto st = orch.wait_for(60s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 1);
+  const std::string err = slurp(tmp.path() / "stderr.txt");
+  EXPECT_EQ(err, "orchestrator: error: dem_adapter at " + dem.endpoint +
+                     " serves the native backend; the case asks for dem.backend liggghts\n");
+  lbm.process.send_signal(SIGTERM);
+  dem.process.send_signal(SIGTERM);
+  EXPECT_TRUE(lbm.process.wait_for(10s).has_value());
+  EXPECT_TRUE(dem.process.wait_for(10s).has_value());
+}
+
 TEST(Coupled, AForeignProtocolVersionGivesOneLine) {
   TempDir tmp;
   // A stand-in lbm_server that answers Hello with another version.
