@@ -49,3 +49,15 @@ add_executable(coupled_bench coupled_bench.cpp)
 target_link_libraries(coupled_bench PRIVATE bdl::orchestrator bdl::test_support CLI11::CLI11 nlohmann_json::nlohmann_json
   bdl::warnings)
 add_dependencies(coupled_bench lbm_server dem_adapter)
+
+# dem_bench: particle-steps per second of the native DEM on the study's bonded
+# ring, and LIGGGHTS stepping a sphere monolayer as the peer in the same run.
+# Without LIGGGHTS the peer part is not compiled and the JSON says it was skipped.
+add_executable(dem_bench dem_bench.cpp)
+target_link_libraries(dem_bench PRIVATE bdl::dem_native CLI11::CLI11 nlohmann_json::nlohmann_json bdl::warnings)
+if(LIGGGHTS_FOUND)
+  target_link_libraries(dem_bench PRIVATE bdl::liggghts)
+  target_compile_definitions(dem_bench PRIVATE BDL_DEM_BENCH_LIGGGHTS)
+else()
+  message(STATUS "bench: LIGGGHTS not found, dem_bench is built without its peer")
+endif()

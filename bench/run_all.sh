@@ -4,7 +4,8 @@
 #   bench/run_all.sh [--quick]
 #
 # triad_bench (1 and 2 threads), palabos_bench (650 x 650, one thread), coupled_bench
-# (2000 grains on 650 x 650, ipc and tcp) and, when it
+# (2000 grains on 650 x 650, ipc and tcp), dem_bench (the 2000-octagon ring, 1 and
+# 2 threads, LIGGGHTS's sphere monolayer as the peer) and, when it
 # is built, lbm_bench (650 x 650, 1 and 2 threads). Benchmarks are measurements,
 # never pass/fail tests; the machine may be shared, so compare figures from one
 # report only. BUILD_DIR (default: build) is the CMake build folder; it is
@@ -20,7 +21,7 @@ steps=500
 if [[ ! -f "$build/CMakeCache.txt" ]]; then
   cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DBDL_BUILD_BENCH=ON
 fi
-for t in triad_bench palabos_bench lbm_bench coupled_bench; do
+for t in triad_bench palabos_bench lbm_bench coupled_bench dem_bench; do
   cmake --build "$build" -j2 --target "$t" >/dev/null 2>&1 ||
     echo "run_all: target $t not built (not configured or failed), skipped" >&2
 done
@@ -50,6 +51,8 @@ run palabos_650_1t "$bin/palabos_bench" --nx 650 --steps "$steps" --threads 1
 run lbm_650_1t "$bin/lbm_bench" --nx 650 --threads 1
 run lbm_650_2t "$bin/lbm_bench" --nx 650 --threads 2
 run coupled_2000 "$bin/coupled_bench" --exchanges "$((steps / 5))"
+run dem_2000_1t "$bin/dem_bench" --grains 2000 --threads 1 --cycles "$((steps * 40))"
+run dem_2000_2t "$bin/dem_bench" --grains 2000 --threads 2 --cycles "$((steps * 40))"
 
 mkdir -p bench/results
 out="bench/results/$(date +%Y-%m-%dT%H%M%S).json"
