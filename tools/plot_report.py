@@ -654,6 +654,214 @@ def plot_sanding_comparison(parent: Path, runs: list[Run]) -> list[Path]:
     return written
 
 
+# The study's UCS of its bonded models (Table 3), keyed by bond strength in N
+# (tensile = shear). The OCR of the table reads 47.20 / 47.29 and "87 70" /
+# "07.79" for the two cavities of B2 and B3; one specimen per bond strength was
+# tested, so both rows are the same value: 47.29 and 87.79 kPa.
+STUDY_UCS_PA = {50.0: 10.65e3, 500.0: 47.29e3, 5000.0: 87.79e3}
+
+SANDING_STRENGTH_COLUMNS = ["run", "bond_n", "cavity_m", "ucs_pa", "ucs_source", "normalised_ucs",
+                            "initiation_pa", "initiation_ratio", "catastrophic_pa", "catastrophic_ratio",
+                            "status", "highest_stress_pa"]
+
+
+def sand_parameters(run: Run) -> tuple[bool, float | None, float | None]:
+    """(bond known, bond tensile strength in N or None if unbonded, cavity
+    diameter in m) of a sand production run. Its summary.json has the cavity
+    but not the bond, so the bond comes from case.yaml: without one, whether
+    the run was bonded is unknown (False, None, cavity)."""
+    s = run.summary
+    spec = s.get("specimen")
+    cavity = number(spec.get("cavity_diameter_m")) if isinstance(spec, dict) else None
+    c = case_of(run.dir)
+    d = c.get("dem") if isinstance(c.get("dem"), dict) else {}
+    if cavity is None and isinstance(d.get("specimen"), dict):
+        cavity = number(d["specimen"].get("cavity_diameter"))
+    if "bond_tensile_strength" in s:
+        return True, number(s.get("bond_tensile_strength")), cavity
+    if not c:
+        return False, None, cavity
+    b = d.get("bond")
+    return True, (number(b.get("tensile_strength")) if isinstance(b, dict) else None), cavity
+
+
+def measured_ucs(runs: list[Run]) -> dict[float, tuple[float, str]]:
+    """UCS (Pa) per bond strength from the finished ucs runs among `runs`, with
+    the source named after them ("run:NAME"; several runs of one bond strength
+    are averaged, "runs:A+B")."""
+    found: dict[float, list[tuple[float, str]]] = {}
+    for run in runs:
+        if run.summary.get("kind") != "ucs" or run.summary.get("status") not in (None, "ok"):
+            continue
+        ucs = number(run.summary.get("ucs"))
+        _, bond = test_parameters(run)
+        if ucs is None or bond is None:
+            continue
+        found.setdefault(bond, []).append((ucs, run.dir.name))
+    return {b: (sum(u for u, _ in v) / len(v), ("run:" if len(v) == 1 else "runs:") + "+".join(n for _, n in v))
+            for b, v in found.items()}
+
+
+def _stress_ratios(rows: list[dict], key: str, ref: dict | None) -> None:
+    """Fills row[key + '_ratio'] (exact, both stresses known) or row[key +
+    '_bound'] ((value, +1) a lower bound: the run's stress was not reached by
+    its highest level; (value, -1) an upper bound: the reference's was not)."""
+    for r in rows:
+        r[key + "_ratio"], r[key + "_bound"] = None, None
+        if ref is None:
+            continue
+        v, v_ref = r[key], ref[key]
+        if v is not None and v_ref is not None:
+            r[key + "_ratio"] = v / v_ref
+        elif v is None and v_ref is not None and r["highest"]:
+            r[key + "_bound"] = (r["highest"] / v_ref, +1)
+        elif v is not None and v_ref is None and ref["highest"]:
+            r[key + "_bound"] = (v / ref["highest"], -1)
+
+
+def plot_sanding_strength(parent: Path, runs: list[Run]) -> list[Path]:
+    """The study's Figs. 19 and 20: catastrophic and initiation stress ratios
+    against the normalised UCS, one line per cavity diameter. Normalised UCS =
+    UCS / UCS of the weakest bonds; a stress ratio = the run's stress / that of
+    the run with the weakest bonds and the same cavity. The UCS of a bond
+    strength comes from the ucs runs in the folder, else the study's Table 3.
+    A stress never reached in a run's schedule gives no ratio: the CSV leaves
+    it empty and the figure draws the bound it implies, with an arrow."""
+    bonded: list[dict] = []
+    left_out: list[str] = []
+    for run in runs:
+        if run.summary.get("kind") != "sand_production":
+            continue
+        known, bond, cavity = sand_parameters(run)
+        if not known:
+            note(f"{run.dir}: no case.yaml, bond strength unknown: left out of Figs. 19/20")
+            continue
+        if bond is None:
+            left_out.append(run.dir.name)
+            continue
+        if cavity is None:
+            note(f"{run.dir}: no cavity diameter in summary.json or case.yaml: left out of Figs. 19/20")
+            continue
+        stages = run.summary.get("stages")
+        levels = [number(st.get("stress")) for st in stages if isinstance(st, dict)] if isinstance(stages, list) else []
+        levels = [v for v in levels if v is not None]
+        bonded.append({"run": run, "name": run.dir.name, "bond": bond, "cavity": round(cavity, 9),
+                       "status": run.summary.get("status"),
+                       "initiation": number(run.summary.get("initiation_stress")),
+                       "catastrophic": number(run.summary.get("catastrophic_stress")),
+                       "highest": max(levels) if levels else None})
+    if left_out:
+        note(f"unbonded run(s) {', '.join(left_out)}: no UCS, left out of Figs. 19/20")
+    if not bonded:
+        return []
+
+    measured = measured_ucs(runs)
+    for r in bonded:
+        if r["bond"] in measured:
+            r["ucs"], r["source"] = measured[r["bond"]]
+        elif r["bond"] in STUDY_UCS_PA:
+            r["ucs"], r["source"] = STUDY_UCS_PA[r["bond"]], "study"
+        else:
+            r["ucs"], r["source"] = None, ""
+            note(f"{r['run'].dir}: no ucs run for {r['bond']:g} N bonds and none in the study: no normalised UCS")
+    sources = {r["bond"]: (r["ucs"], r["source"]) for r in bonded}
+    for b in sorted(sources):
+        u, src = sources[b]
+        if u is not None:
+            note(f"UCS of {b:g} N bonds: {u / 1e3:.4g} kPa, "
+                 + ("the study's (Table 3; no ucs run of this bond strength here)" if src == "study" else f"from {src[src.index(':') + 1:]}"))
+    if len({src == "study" for u, src in sources.values() if u is not None}) > 1:
+        note("the UCS values mix ucs runs and the study's Table 3: the normalised UCS compares different specimens")
+
+    # The weakest model is the weakest bonds of the folder, for every cavity,
+    # so that both axes are normalised by the same (B1) model.
+    weakest = min(r["bond"] for r in bonded)
+    ucs_ref = sources[weakest][0]
+    for r in bonded:
+        r["nucs"] = r["ucs"] / ucs_ref if r["ucs"] is not None and ucs_ref else None
+    cavities = sorted({r["cavity"] for r in bonded})
+    for cav in cavities:
+        rows = sorted((r for r in bonded if r["cavity"] == cav), key=lambda r: (r["bond"], r["name"]))
+        refs = [r for r in rows if r["bond"] == weakest]
+        if not refs:
+            note(f"cavity {cav * 1e3:g} mm: no run with {weakest:g} N bonds, no stress ratios")
+        elif len(refs) > 1:
+            note(f"cavity {cav * 1e3:g} mm: {len(refs)} runs with {weakest:g} N bonds, ratios against {refs[0]['name']}")
+        for key in ("initiation", "catastrophic"):
+            _stress_ratios(rows, key, refs[0] if refs else None)
+    for r in sorted(bonded, key=lambda r: (r["cavity"], r["bond"], r["name"])):
+        for key in ("initiation", "catastrophic"):
+            if r[key] is None:
+                by = f"{r['highest'] / 1e3:g} kPa" if r["highest"] else "its first stage"
+                failed = "" if r["status"] in (None, "ok") else f" (status {r['status']}: the run stopped in the next stage)"
+                note(f"{r['name']}: {key} stress not reached by {by}{failed}: no {key} ratio")
+
+    written = []
+    letters = {"catastrophic": ("19", "catastrophic"), "initiation": ("20", "initiation")}
+    colours = {cav: plt.get_cmap("tab10")(i % 10) for i, cav in enumerate(cavities)}
+    for key in ("catastrophic", "initiation"):
+        fig_no, word = letters[key]
+        fig, ax = plt.subplots(figsize=(7.0, 5.2))
+        top = 1.0  # the highest point or arrow tip: autoscaling ignores annotations
+        for cav in cavities:
+            rows = sorted((r for r in bonded if r["cavity"] == cav and r["nucs"] is not None), key=lambda r: r["nucs"])
+            exact = [r for r in rows if r[key + "_ratio"] is not None]
+            col = colours[cav]
+            ax.plot([r["nucs"] for r in exact], [r[key + "_ratio"] for r in exact], "o-", color=col,
+                    label=f"cavity {cav * 1e3:g} mm")
+            top = max([top] + [r[key + "_ratio"] for r in exact])
+            for r in rows:
+                b = r[key + "_bound"]
+                if b is None:
+                    continue
+                y, sign = b
+                top = max(top, y * 1.35)
+                # An arrow from the bound towards where the true ratio lies.
+                ax.plot([r["nucs"]], [y], "^" if sign > 0 else "v", mfc="none", mec=col, ms=9)
+                ax.annotate("", xy=(r["nucs"], y * (1.35 if sign > 0 else 1 / 1.35)), xytext=(r["nucs"], y),
+                            arrowprops=dict(arrowstyle="->", color=col))
+                who = r if sign > 0 else next(x for x in rows if x["bond"] == weakest)
+                ax.annotate(f"{who['name']}: not reached\nby {who['highest'] / 1e3:g} kPa", (r["nucs"], y),
+                            textcoords="offset points", xytext=(6, -4 if sign > 0 else 4), fontsize=7, color=col,
+                            va="top" if sign > 0 else "bottom")
+        missing = [r["name"] for r in bonded if r["nucs"] is not None and r[key + "_ratio"] is None
+                   and r[key + "_bound"] is None]
+        lines = []
+        for b in sorted(sources):
+            u, src = sources[b]
+            if u is not None:
+                lines.append(f"{b:g} N: UCS {u / 1e3:.4g} kPa ({'study, Table 3' if src == 'study' else src})")
+        if left_out:
+            lines.append(f"unbonded, no UCS, left out: {', '.join(left_out)}")
+        if missing:
+            lines.append(f"no ratio (reference or run not reached): {', '.join(missing)}")
+        ax.text(0.02, 0.98, "\n".join(lines), transform=ax.transAxes, va="top", fontsize=7,
+                bbox=dict(facecolor="white", edgecolor="0.7", alpha=0.85))
+        ax.set_xlabel(f"normalised UCS  (UCS / UCS of the {weakest:g} N model)")
+        ax.set_ylabel(f"{word} stress ratio  (/ {weakest:g} N model, same cavity)")
+        ax.set_xlim(left=0)
+        ax.set_ylim(0, 1.15 * top)
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="lower right")
+        ax.set_title(f"{word} stress ratio against normalised UCS (the study's Fig. {fig_no})")
+        written.append(save(fig, parent / f"sanding_fig{fig_no}_{word}.png"))
+
+    table = parent / "sanding_strength.csv"
+
+    def cell(x):
+        return "" if x is None else f"{x:.6g}"
+    with table.open("w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")  # not csv's default \r\n: read by shell tools and tests
+        w.writerow(SANDING_STRENGTH_COLUMNS)
+        for r in sorted(bonded, key=lambda r: (r["cavity"], r["bond"], r["name"])):
+            w.writerow([r["name"], cell(r["bond"]), cell(r["cavity"]), cell(r["ucs"]), r["source"], cell(r["nucs"]),
+                        cell(r["initiation"]), cell(r["initiation_ratio"]), cell(r["catastrophic"]),
+                        cell(r["catastrophic_ratio"]), r["status"] or "", cell(r["highest"])])
+    written.append(table)
+    return written
+
+
 def main(argv: list[str]) -> int:
     if len(argv) != 2 or argv[1] in ("-h", "--help"):
         print(f"usage: {Path(argv[0]).name} DIR", file=sys.stderr)
@@ -669,6 +877,7 @@ def main(argv: list[str]) -> int:
                 raise ReportError(f"{run_dir}: neither a run folder (no summary.json) nor a folder of run folders "
                                   "(no subfolder holds one)")
             written = plot_sanding_comparison(run_dir, runs)
+            written += plot_sanding_strength(run_dir, runs)
             if any(r.summary.get("kind") in ("biaxial", "ucs") for r in runs) or not written:
                 written += plot_comparison(run_dir, runs)
             for p in written:

@@ -264,6 +264,109 @@ TEST(Orchestrator, ReportComparesSandProductionRuns) {
   EXPECT_NE(table.find("B3H20,ok,0.02,1960,50000,,30"), std::string::npos) << table;
 }
 
+// A fake finished sand production run as the orchestrator writes it: the
+// cavity in summary.json, the bond only in case.yaml (`bond` 0: unbonded, no
+// dem.bond), stages at 25 kPa doubling up to `highest`; a stress < 0 is null.
+void fake_sand_run(const fs::path& dir, double bond, double cavity, double initiation, double catastrophic,
+                   double highest = 400e3, const char* status = "ok") {
+  fs::create_directories(dir);
+  nlohmann::json stages = nlohmann::json::array();
+  for (double s = 25e3; s <= highest; s *= 2) stages.push_back({{"stress", s}, {"produced", 1}});
+  const auto stress = [](double v) { return v < 0 ? nlohmann::json(nullptr) : nlohmann::json(v); };
+  const nlohmann::json s = {{"kind", "sand_production"}, {"name", dir.filename().string()}, {"status", status},
+                            {"initiation_stress", stress(initiation)}, {"catastrophic_stress", stress(catastrophic)},
+                            {"produced_total", 5},
+                            {"specimen", {{"cavity_diameter_m", cavity}, {"grains_after_drilling", 390}}},
+                            {"stages", stages}};
+  std::ofstream(dir / "summary.json") << s.dump(2);
+  std::ofstream yaml(dir / "case.yaml");
+  yaml << "name: " << dir.filename().string() << "\nkind: sand_production\ndem:\n";
+  if (bond > 0) yaml << "  bond: {tensile_strength: " << bond << ", shear_strength: " << bond << "}\n";
+  yaml << "  specimen: {outer_radius: 0.028, cavity_diameter: " << cavity << "}\n";
+}
+
+void fake_ucs_run(const fs::path& dir, double bond, double ucs) {
+  fs::create_directories(dir);
+  std::ofstream(dir / "stress_strain.csv") << "axial_strain,deviatoric_stress\n0,0\n0.01," << ucs << "\n0.02,"
+                                           << 0.5 * ucs << "\n";
+  const nlohmann::json s = {{"kind", "ucs"}, {"name", dir.filename().string()}, {"status", "ok"}, {"ucs", ucs},
+                            {"peak_deviatoric_stress", ucs}, {"axial_strain_at_peak", 0.01},
+                            {"confining_stress", 0.0}, {"bond_tensile_strength", bond}};
+  std::ofstream(dir / "summary.json") << s.dump(2);
+}
+
+// The six bonded models of the study's Figs. 19/20 (B1-B3 x two cavities),
+// with the stresses named in the test's rows below.
+void fake_bonded_models(const fs::path& study) {
+  fake_sand_run(study / "B1H8", 50, 0.008, 50e3, 100e3);
+  fake_sand_run(study / "B2H8", 500, 0.008, 100e3, 300e3);
+  fake_sand_run(study / "B3H8", 5000, 0.008, 200e3, -1);  // never catastrophic up to 400 kPa
+  fake_sand_run(study / "B1H12", 50, 0.012, 25e3, 50e3);
+  fake_sand_run(study / "B2H12", 500, 0.012, 50e3, 100e3);
+  fake_sand_run(study / "UH8", 0, 0.008, 25e3, 50e3);
+}
+
+TEST(Orchestrator, ReportDrawsTheStudysFigs19And20WithTheUcsOfItsRuns) {
+  if (!python_with_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 with matplotlib and numpy is not installed";
+  TempDir tmp;
+  const fs::path study = tmp.path() / "twhc";
+  fake_bonded_models(study);
+  fake_sand_run(study / "B3H12", 5000, 0.012, 100e3, 200e3);
+  fake_ucs_run(study / "UCS_B1", 50, 10e3);
+  fake_ucs_run(study / "UCS_B2", 500, 40e3);
+  fake_ucs_run(study / "UCS_B3", 5000, 80e3);
+  const auto r = run(tmp.path(), "report " + quote(study.string()));
+  ASSERT_TRUE(r.status.success()) << r.err << r.out;
+  for (const char* png : {"sanding_fig19_catastrophic.png", "sanding_fig20_initiation.png"}) {
+    EXPECT_NE(r.out.find((study / png).string()), std::string::npos) << r.out;
+    EXPECT_EQ(slurp(study / png).substr(1, 3), "PNG") << png;
+  }
+  const std::string table = slurp(study / "sanding_strength.csv");
+  EXPECT_EQ(table.rfind("run,bond_n,cavity_m,ucs_pa,ucs_source,normalised_ucs,initiation_pa,initiation_ratio,"
+                        "catastrophic_pa,catastrophic_ratio,status,highest_stress_pa\n",
+                        0),
+            0u)
+      << table;
+  // Normalised by the 50 N run's UCS and, per cavity, its stresses.
+  EXPECT_NE(table.find("\nB1H8,50,0.008,10000,run:UCS_B1,1,50000,1,100000,1,ok,400000\n"), std::string::npos) << table;
+  EXPECT_NE(table.find("\nB2H8,500,0.008,40000,run:UCS_B2,4,100000,2,300000,3,ok,400000\n"), std::string::npos) << table;
+  EXPECT_NE(table.find("\nB2H12,500,0.012,40000,run:UCS_B2,4,50000,2,100000,2,ok,400000\n"), std::string::npos) << table;
+  EXPECT_NE(table.find("\nB3H12,5000,0.012,80000,run:UCS_B3,8,100000,4,200000,4,ok,400000\n"), std::string::npos)
+      << table;
+  // Never catastrophic: no ratio, and said so.
+  EXPECT_NE(table.find("\nB3H8,5000,0.008,80000,run:UCS_B3,8,200000,4,,,ok,400000\n"), std::string::npos) << table;
+  EXPECT_NE(r.err.find("B3H8: catastrophic stress not reached by 400 kPa"), std::string::npos) << r.err;
+  // Unbonded: no UCS, not in the table, named on standard error.
+  EXPECT_EQ(table.find("UH8"), std::string::npos) << table;
+  EXPECT_NE(r.err.find("unbonded run(s) UH8: no UCS, left out of Figs. 19/20"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("UCS of 5000 N bonds: 80 kPa, from UCS_B3"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 7) << table;
+}
+
+TEST(Orchestrator, ReportFallsBackToTheStudysUcsAndLeavesUnreachedReferencesOut) {
+  if (!python_with_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 with matplotlib and numpy is not installed";
+  TempDir tmp;
+  const fs::path study = tmp.path() / "twhc";
+  fake_bonded_models(study);
+  // Stopped by an error after its 100 kPa stage, before any sanding.
+  fake_sand_run(study / "B3H12", 5000, 0.012, -1, -1, 100e3, "failed");
+  // A cavity whose weakest model never turned catastrophic: no ratio for it.
+  fake_sand_run(study / "B1H16", 50, 0.016, 25e3, -1);
+  fake_sand_run(study / "B2H16", 500, 0.016, 50e3, 200e3);
+  const auto r = run(tmp.path(), "report " + quote(study.string()));
+  ASSERT_TRUE(r.status.success()) << r.err << r.out;
+  const std::string table = slurp(study / "sanding_strength.csv");
+  // Table 3: 10.65, 47.29 and 87.79 kPa.
+  EXPECT_NE(table.find("\nB2H8,500,0.008,47290,study,4.44038,100000,2,300000,3,ok,400000\n"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("\nB3H12,5000,0.012,87790,study,8.24319,,,,,failed,100000\n"), std::string::npos) << table;
+  EXPECT_NE(table.find("\nB2H16,500,0.016,47290,study,4.44038,50000,2,200000,,ok,400000\n"), std::string::npos)
+      << table;
+  EXPECT_NE(r.err.find("UCS of 50 N bonds: 10.65 kPa, the study's (Table 3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("B3H12: initiation stress not reached by 100 kPa (status failed"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(study / "sanding_fig20_initiation.png").substr(1, 3), "PNG");
+}
+
 TEST(Orchestrator, ReportOfAFolderWithoutRunsFailsWithOneLine) {
   if (!python_with_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 with matplotlib and numpy is not installed";
   TempDir tmp;
