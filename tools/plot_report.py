@@ -17,6 +17,16 @@ volumetric strain). The confining stress and bond strength come from each
 run's summary.json (`confining_stress`, `bond_tensile_strength`) or, for runs
 written before those keys, from its case.yaml.
 
+The sand production runs among them are drawn as production against stress
+(the study's Fig. 13; DIR/sanding_comparison.png and .csv) and, the bonded
+ones, as the study's Figs. 19 and 20: catastrophic and initiation stress
+ratios against the normalised UCS, one line per cavity diameter
+(DIR/sanding_fig19_catastrophic.png, DIR/sanding_fig20_initiation.png and the
+numbers in DIR/sanding_strength.csv). The UCS of each bond strength is that
+of the ucs runs in DIR, else the study's Table 3 (which one is said on the
+figure and standard error); the bond strength and cavity of a sand production
+run come from its case.yaml and summary.json.
+
 The CSV columns are those of DESIGN.md section 6. A kind's optional files that
 are missing are skipped with a note on standard error; a missing DIR,
 summary.json or required file is an error (one line on standard error, exit
