@@ -759,7 +759,7 @@ def plot_sanding_strength(parent: Path, runs: list[Run]) -> list[Path]:
                        "status": run.summary.get("status"),
                        "initiation": number(run.summary.get("initiation_stress")),
                        "catastrophic": number(run.summary.get("catastrophic_stress")),
-                       "highest": max(levels) if levels else None})
+                       "highest": max(levels) if levels else None, "first": min(levels) if levels else None})
     if left_out:
         note(f"unbonded run(s) {', '.join(left_out)}: no UCS, left out of Figs. 19/20")
     if not bonded:
@@ -805,20 +805,31 @@ def plot_sanding_strength(parent: Path, runs: list[Run]) -> list[Path]:
                 by = f"{r['highest'] / 1e3:g} kPa" if r["highest"] else "its first stage"
                 failed = "" if r["status"] in (None, "ok") else f" (status {r['status']}: the run stopped in the next stage)"
                 note(f"{r['name']}: {key} stress not reached by {by}{failed}: no {key} ratio")
+    # Sanding in the first stage only says the onset is at or below that
+    # level: the schedule cannot resolve it (all runs alike give ratio 1).
+    at_first = [r["name"] for r in bonded if r["initiation"] is not None and r["initiation"] == r["first"]]
+    if at_first:
+        note(f"initiation at the first stress level of the schedule (an upper bound of the onset): {', '.join(at_first)}")
 
     written = []
     letters = {"catastrophic": ("19", "catastrophic"), "initiation": ("20", "initiation")}
     colours = {cav: plt.get_cmap("tab10")(i % 10) for i, cav in enumerate(cavities)}
+    # Lines of equal ratios lie on each other: a marker and dash per cavity.
+    styles = {cav: (["o", "s", "D", "^"][i % 4], ["-", "--", "-.", ":"][i % 4], 7 + 3 * (i % 2) if i < 2 else 6)
+              for i, cav in enumerate(cavities)}
     for key in ("catastrophic", "initiation"):
         fig_no, word = letters[key]
-        fig, ax = plt.subplots(figsize=(7.0, 5.2))
+        fig, ax = plt.subplots(figsize=(7.0, 6.0))
         top = 1.0  # the highest point or arrow tip: autoscaling ignores annotations
         for cav in cavities:
             rows = sorted((r for r in bonded if r["cavity"] == cav and r["nucs"] is not None), key=lambda r: r["nucs"])
             exact = [r for r in rows if r[key + "_ratio"] is not None]
             col = colours[cav]
-            ax.plot([r["nucs"] for r in exact], [r[key + "_ratio"] for r in exact], "o-", color=col,
-                    label=f"cavity {cav * 1e3:g} mm")
+            marker, dash, size = styles[cav]
+            bounds = [r for r in rows if r[key + "_bound"] is not None]
+            ax.plot([r["nucs"] for r in exact], [r[key + "_ratio"] for r in exact], marker=marker, linestyle=dash,
+                    ms=size, mfc="none", mew=1.5, color=col,
+                    label=f"cavity {cav * 1e3:g} mm" + ("" if exact or bounds else " (no ratio)"))
             top = max([top] + [r[key + "_ratio"] for r in exact])
             for r in rows:
                 b = r[key + "_bound"]
@@ -831,7 +842,8 @@ def plot_sanding_strength(parent: Path, runs: list[Run]) -> list[Path]:
                 ax.annotate("", xy=(r["nucs"], y * (1.35 if sign > 0 else 1 / 1.35)), xytext=(r["nucs"], y),
                             arrowprops=dict(arrowstyle="->", color=col))
                 who = r if sign > 0 else next(x for x in rows if x["bond"] == weakest)
-                ax.annotate(f"{who['name']}: not reached\nby {who['highest'] / 1e3:g} kPa", (r["nucs"], y),
+                failed = "" if who["status"] in (None, "ok") else "\n(failed in the next stage)"
+                ax.annotate(f"{who['name']}: not reached\nby {who['highest'] / 1e3:g} kPa{failed}", (r["nucs"], y),
                             textcoords="offset points", xytext=(6, -4 if sign > 0 else 4), fontsize=7, color=col,
                             va="top" if sign > 0 else "bottom")
         missing = [r["name"] for r in bonded if r["nucs"] is not None and r[key + "_ratio"] is None
@@ -845,8 +857,10 @@ def plot_sanding_strength(parent: Path, runs: list[Run]) -> list[Path]:
             lines.append(f"unbonded, no UCS, left out: {', '.join(left_out)}")
         if missing:
             lines.append(f"no ratio (reference or run not reached): {', '.join(missing)}")
-        ax.text(0.02, 0.98, "\n".join(lines), transform=ax.transAxes, va="top", fontsize=7,
-                bbox=dict(facecolor="white", edgecolor="0.7", alpha=0.85))
+        if key == "initiation" and at_first:
+            lines.append(f"sanding from the first level (onset at or below it): {', '.join(at_first)}")
+        # Below the axes, where it cannot hide a point.
+        ax.text(0.0, -0.13, "\n".join(lines), transform=ax.transAxes, va="top", fontsize=7)
         ax.set_xlabel(f"normalised UCS  (UCS / UCS of the {weakest:g} N model)")
         ax.set_ylabel(f"{word} stress ratio  (/ {weakest:g} N model, same cavity)")
         ax.set_xlim(left=0)
@@ -889,7 +903,9 @@ def main(argv: list[str]) -> int:
             written = plot_sanding_comparison(run_dir, runs)
             written += plot_sanding_strength(run_dir, runs)
             if any(r.summary.get("kind") in ("biaxial", "ucs") for r in runs) or not written:
-                written += plot_comparison(run_dir, runs)
+                # The sand production runs are drawn above: no "skipped" note for each.
+                written += plot_comparison(run_dir, [r for r in runs if r.summary.get("kind") != "sand_production"]
+                                           if written else runs)
             for p in written:
                 print(p)
             return 0
