@@ -184,6 +184,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   double previous_sigma = c.dem.specimen.compaction.stress_pa;
   std::uint64_t last_row = 0;
   bool mach_warned = false;
+  bool mach_stop = false;  // the flow passed Mach 0.3 after the ring had turned catastrophic
   for (std::size_t s = 0; s < sch.confining_stress_pa.size(); ++s) {
     const double sigma = sch.confining_stress_pa[s];
     v1::DemLoad load;
@@ -261,7 +262,19 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
                        status.max_mach(), status.cycle());
           mach_warned = true;
         }
-        if (status.max_mach() > 0.3)
+        // A ring that has already produced past the catastrophic fraction
+        // and now drives the flow past Mach 0.3 is catastrophic at this
+        // stage: the stage is recorded as such and the run ends after it.
+        const bool past_fraction =
+            static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling);
+        if (status.max_mach() > 0.3 && past_fraction && !mach_stop) {
+          spdlog::warn("the Mach number reached {:.3f} at cycle {} with {} grains produced (past the catastrophic "
+                       "fraction): the stage ends here and so does the run",
+                       status.max_mach(), status.cycle(), produced_total);
+          mach_stop = stop_now = true;
+          left = 0;
+        }
+        if (status.max_mach() > 0.3 && !mach_stop)
           throw RunError("the Mach number reached " + format_number(status.max_mach()) + " at cycle " +
                          std::to_string(status.cycle()) + " (stage " + std::to_string(s + 1) + ", " +
                          std::to_string(produced_total) + " grains produced): the lattice cannot carry this flow");
@@ -336,6 +349,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       spdlog::info("catastrophic sanding at {:.0f} kPa", sigma / 1e3);
       if (sch.stop_at_catastrophic) break;
     }
+    if (mach_stop) break;
   }
   progress.done();
 
