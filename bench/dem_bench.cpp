@@ -29,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <iostream>
@@ -191,6 +192,15 @@ nlohmann::ordered_json run_native(NativeSpecimen& s, const NativeParams& np) {
   sample();
 
   const double steps = static_cast<double>(w.size()) * static_cast<double>(np.cycles);
+  // Checksums of the final state, to compare two builds: equal bit for bit
+  // (as printed with 17 digits) when the stepping is the same.
+  double sum_xy = 0, sum_angle = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    sum_xy += w.x()[i] + w.y()[i];
+    sum_angle += w.angle()[i];
+  }
+  char sums[96];
+  std::snprintf(sums, sizeof sums, "%.17g %.17g", sum_xy, sum_angle);
   nlohmann::ordered_json j;
   j["particle_steps_per_s"] = steps / wall;
   j["grains"] = w.size();
@@ -207,11 +217,14 @@ nlohmann::ordered_json run_native(NativeSpecimen& s, const NativeParams& np) {
   j["neighbour_list_builds"] = w.neighbour_list_builds() - builds_before;
   j["bonds_intact_start"] = bonds_before;
   j["bonds_intact_end"] = w.bonds_intact();
+  j["checksum_sum_x_plus_y_m"] = sum_xy;
+  j["checksum_sum_angle_rad"] = sum_angle;
+  j["checksum"] = sums;
   j["prepare_wall_s"] = s.report["wall_s"];
   j["prepare"] = s.report;
   std::cerr << "dem_bench: native: " << np.cycles << " cycles in " << wall << " s (cpu " << cpu << " s), "
             << j["particle_steps_per_s"].get<double>() / 1e6 << " M particle-steps/s, "
-            << j["contacts_per_grain"].get<double>() << " contacts per grain\n";
+            << j["contacts_per_grain"].get<double>() << " contacts per grain, checksum " << sums << "\n";
   return j;
 }
 
