@@ -10,63 +10,94 @@ namespace {
 
 using Vertex = ClipScratch::Vertex;
 
-// One Sutherland-Hodgman step: keeps the part of `in` where inside(p) >= 0.
-// Each vertex carries the tag of the edge that arrives at it; the piece of
-// the boundary created along the clipping line gets `line_tag`.
+// One Sutherland-Hodgman step: keeps the part of `in` (n vertices) where
+// inside(p) >= 0 and writes it to `out` (room for 2n vertices); returns how
+// many it wrote. Each vertex carries the tag of the edge that arrives at it;
+// the piece of the boundary created along the clipping line gets `line_tag`.
 template <class Inside>
-void clip_step(const std::vector<Vertex>& in, std::vector<Vertex>& out, Inside inside, int line_tag) {
-  out.clear();
-  if (in.empty()) return;
-  Vertex s = in.back();
+std::size_t clip_step(const Vertex* in, std::size_t n, Vertex* out, Inside inside, int line_tag) {
+  if (n == 0) return 0;
+  std::size_t m = 0;
+  Vertex s = in[n - 1];
   double ds = inside(s.p);
-  for (const Vertex& e : in) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vertex e = in[k];
     const double de = inside(e.p);
     if (de >= 0) {
       if (ds < 0) {
         const double t = ds / (ds - de);
-        out.push_back({s.p + t * (e.p - s.p), line_tag});
+        out[m++] = {s.p + t * (e.p - s.p), line_tag};
       }
-      out.push_back(e);
+      out[m++] = e;
     } else if (ds >= 0) {
       const double t = ds / (ds - de);
-      out.push_back({s.p + t * (e.p - s.p), e.tag});
+      out[m++] = {s.p + t * (e.p - s.p), e.tag};
     }
     s = e;
     ds = de;
   }
+  return m;
+}
+
+// The same step with the inside values of the vertices given: d[k] is
+// inside(in[k].p).
+std::size_t clip_step_given(const Vertex* in, const double* d, std::size_t n, Vertex* out, int line_tag) {
+  if (n == 0) return 0;
+  std::size_t m = 0;
+  Vertex s = in[n - 1];
+  double ds = d[n - 1];
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vertex e = in[k];
+    const double de = d[k];
+    if (de >= 0) {
+      if (ds < 0) {
+        const double t = ds / (ds - de);
+        out[m++] = {s.p + t * (e.p - s.p), line_tag};
+      }
+      out[m++] = e;
+    } else if (ds >= 0) {
+      const double t = ds / (ds - de);
+      out[m++] = {s.p + t * (e.p - s.p), e.tag};
+    }
+    s = e;
+    ds = de;
+  }
+  return m;
 }
 
 // Drops vertices whose arriving edge has (numerically) no length: they come
 // from a clipping line through an existing vertex and would fake crossings.
-void drop_repeats(std::vector<Vertex>& v, double eps2) {
-  if (v.size() < 2) return;
+// Returns the new count.
+std::size_t drop_repeats(Vertex* v, std::size_t n, double eps2) {
+  if (n < 2) return n;
   std::size_t w = 0;
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    const Vec2 prev = w == 0 ? v.back().p : v[w - 1].p;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2 prev = w == 0 ? v[n - 1].p : v[w - 1].p;
     const Vec2 d = v[k].p - prev;
     if (w > 0 && dot(d, d) <= eps2) continue;
     v[w++] = v[k];
   }
-  v.resize(w);
-  while (v.size() >= 2) {
-    const Vec2 d = v.front().p - v.back().p;
+  n = w;
+  while (n >= 2) {
+    const Vec2 d = v[0].p - v[n - 1].p;
     if (dot(d, d) > eps2) break;
-    v.pop_back();
+    --n;
   }
+  return n;
 }
 
-double shoelace(const std::vector<Vertex>& v) {
-  if (v.size() < 3) return 0;
+double shoelace(const Vertex* v, std::size_t n) {
+  if (n < 3) return 0;
   const Vec2 o = v[0].p;
   double a2 = 0;
-  for (std::size_t k = 1; k + 1 < v.size(); ++k) a2 += cross(v[k].p - o, v[k + 1].p - o);
+  for (std::size_t k = 1; k + 1 < n; ++k) a2 += cross(v[k].p - o, v[k + 1].p - o);
   return 0.5 * a2;
 }
 
-Vec2 vertex_centroid(const std::vector<Vertex>& v) {
+Vec2 vertex_centroid(const Vertex* v, std::size_t n) {
   const Vec2 o = v[0].p;
   double a2 = 0, cx = 0, cy = 0;
-  for (std::size_t k = 1; k + 1 < v.size(); ++k) {
+  for (std::size_t k = 1; k + 1 < n; ++k) {
     const Vec2 p = v[k].p - o, q = v[k + 1].p - o;
     const double c = cross(p, q);
     a2 += c;
@@ -92,16 +123,15 @@ double extent2(std::span<const Vec2> a) {
 // From the overlap polygon `v` (tags < n_first belong to the first body's
 // boundary) to the contact: chord, normal, point and overlap. `fallback_normal`
 // is used when the boundaries do not cross exactly twice.
-ContactGeometry finish(const std::vector<Vertex>& v, int n_first, double scale2, Vec2 fallback_normal,
+ContactGeometry finish(const Vertex* v, std::size_t n, int n_first, double scale2, Vec2 fallback_normal,
                        bool first_is_subject) {
   ContactGeometry g;
-  if (v.size() < 3) return g;
-  const double area = shoelace(v);
+  if (n < 3) return g;
+  const double area = shoelace(v, n);
   if (!(area > 1e-14 * scale2)) return g;
   // Crossings: where the boundary switches from one body to the other.
   int n_ab = 0, n_ba = 0;
   Vec2 p_ab, p_ba;  // subject -> clipper and clipper -> subject
-  const std::size_t n = v.size();
   for (std::size_t k = 0; k < n; ++k) {
     const bool in_subject = v[k].tag < n_first;
     const bool out_subject = v[(k + 1) % n].tag < n_first;
@@ -137,7 +167,8 @@ ContactGeometry finish(const std::vector<Vertex>& v, int n_first, double scale2,
   const Vec2 t = perp(fallback_normal);
   double lo = std::numeric_limits<double>::max(), hi = -lo;
   Vec2 plo, phi;
-  for (const auto& p : v) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vertex& p = v[k];
     const double s = dot(p.p, t);
     if (s < lo) {
       lo = s;
@@ -156,7 +187,7 @@ ContactGeometry finish(const std::vector<Vertex>& v, int n_first, double scale2,
   g.chord = width;
   g.chord_start = plo;
   g.chord_end = phi;
-  g.point = vertex_centroid(v);
+  g.point = vertex_centroid(v, n);
   g.overlap = area / width;
   return g;
 }
@@ -167,38 +198,93 @@ Vec2 unit_or_x(Vec2 d) {
   return {d.x / l, d.y / l};
 }
 
-void clip_polygons(std::span<const Vec2> a, std::span<const Vec2> b, ClipScratch& s) {
+// Room for the clipping of an na-gon by an nb-gon: a step writes at most
+// twice the vertices it reads, and a convex clip gains at most one per step.
+void make_room(ClipScratch& s, std::size_t n) {
+  if (s.a.size() < n) s.a.resize(n);
+  if (s.b.size() < n) s.b.resize(n);
+}
+
+// Clips A by the edge lines of B; the result is s.a[0 .. returned count).
+//
+// An edge line of B that has all of A strictly on its inner side (with a wide
+// margin for roundoff) leaves the polygon as it is (Sutherland-Hodgman keeps
+// every vertex and adds none), so it is skipped: the result is the same to
+// the bit. The test is on A's bounding circle, centre ca and radius ra (ra < 0:
+// no skipping). For two grains in contact only the few edges of B facing A
+// are left to clip.
+std::size_t clip_polygons(std::span<const Vec2> a, Vec2 ca, double ra, std::span<const Vec2> b, ClipScratch& s) {
   const int na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
-  s.a.clear();
-  for (int k = 0; k < na; ++k) s.a.push_back({a[static_cast<std::size_t>(k)], (k + na - 1) % na});
-  for (int j = 0; j < nb && !s.a.empty(); ++j) {
+  make_room(s, 2 * (a.size() + b.size()) + 8);
+  std::size_t n = a.size();
+  for (int k = 0; k < na; ++k) s.a[static_cast<std::size_t>(k)] = {a[static_cast<std::size_t>(k)], (k + na - 1) % na};
+  // Distance margin: far above the roundoff of the vertices, of the clipped
+  // points and of the inside test (relative 1e-6 of the radius, 1e-12 of the
+  // coordinates), far below anything that matters for which edges get skipped.
+  const double margin = 1e-6 * ra + 1e-12 * (std::abs(ca.x) + std::abs(ca.y));
+  const double reach = ra + margin;
+  for (int j = 0; j < nb && n > 0; ++j) {
     const Vec2 bj = b[static_cast<std::size_t>(j)];
     const Vec2 e = b[static_cast<std::size_t>((j + 1) % nb)] - bj;
-    clip_step(s.a, s.b, [&](Vec2 p) { return cross(e, p - bj); }, na + j);
+    if (ra >= 0) {
+      // cross(e, ca - bj) / |e| is the signed distance of ca inside the line.
+      const double c = cross(e, ca - bj);
+      const double r = reach + 1e-12 * (std::abs(bj.x) + std::abs(bj.y));
+      if (c > 0 && c * c > dot(e, e) * (r * r)) continue;
+    }
+    if (s.b.size() < 2 * n) make_room(s, 2 * n);
+    // The inside values first: when none is negative the step would copy the
+    // polygon unchanged, so it is skipped (exactly).
+    if (s.d.size() < n) s.d.resize(2 * n);
+    double* d = s.d.data();
+    const Vertex* v = s.a.data();
+    bool all_in = true;
+    for (std::size_t k = 0; k < n; ++k) {
+      d[k] = cross(e, v[k].p - bj);
+      all_in &= d[k] >= 0;
+    }
+    if (all_in) continue;
+    n = clip_step_given(v, d, n, s.b.data(), na + j);
     std::swap(s.a, s.b);
   }
+  return n;
+}
+
+double max_radius(std::span<const Vec2> a, Vec2 c) {
+  double r2 = 0;
+  for (const auto& p : a) r2 = std::max(r2, dot(p - c, p - c));
+  return std::sqrt(r2);
 }
 
 }  // namespace
+
+double polygon_extent2(std::span<const Vec2> a) { return a.empty() ? 0.0 : extent2(a); }
 
 std::vector<Vec2> overlap_polygon(std::span<const Vec2> a, std::span<const Vec2> b) {
   std::vector<Vec2> out;
   if (a.size() < 3 || b.size() < 3) return out;
   ClipScratch s;
-  clip_polygons(a, b, s);
-  drop_repeats(s.a, 1e-28 * std::max(extent2(a), extent2(b)));
-  if (s.a.size() < 3) return out;
-  for (const auto& v : s.a) out.push_back(v.p);
+  std::size_t n = clip_polygons(a, {}, -1, b, s);
+  n = drop_repeats(s.a.data(), n, 1e-28 * std::max(extent2(a), extent2(b)));
+  if (n < 3) return out;
+  for (std::size_t k = 0; k < n; ++k) out.push_back(s.a[k].p);
   return out;
+}
+
+ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb,
+                                ClipScratch& scratch, const PolygonPairHints& hints) {
+  if (a.size() < 3 || b.size() < 3) return {};
+  const double scale2 = std::max(hints.extent2_a, hints.extent2_b);
+  std::size_t n = clip_polygons(a, ca, hints.radius_a, b, scratch);
+  n = drop_repeats(scratch.a.data(), n, 1e-28 * scale2);
+  return finish(scratch.a.data(), n, static_cast<int>(a.size()), scale2, unit_or_x(cb - ca), true);
 }
 
 ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb,
                                 ClipScratch& scratch) {
   if (a.size() < 3 || b.size() < 3) return {};
-  const double scale2 = std::max(extent2(a), extent2(b));
-  clip_polygons(a, b, scratch);
-  drop_repeats(scratch.a, 1e-28 * scale2);
-  return finish(scratch.a, static_cast<int>(a.size()), scale2, unit_or_x(cb - ca), true);
+  // ca need not be A's centroid: the radius is measured from it.
+  return polygon_polygon(a, ca, b, cb, scratch, {max_radius(a, ca), extent2(a), extent2(b)});
 }
 
 ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb) {
@@ -281,14 +367,14 @@ ContactGeometry halfplane_polygon(Vec2 wall_point, Vec2 wall_normal, std::span<c
       break;
     }
   if (!any) return {};
-  s.b.clear();
-  for (int k = 0; k < nb; ++k) s.b.push_back({b[static_cast<std::size_t>(k)], (k + nb - 1) % nb});
-  clip_step(s.b, s.a, [&](Vec2 p) { return -dot(p - wall_point, wall_normal); }, nb);
+  make_room(s, 2 * b.size() + 2);
+  for (int k = 0; k < nb; ++k) s.b[static_cast<std::size_t>(k)] = {b[static_cast<std::size_t>(k)], (k + nb - 1) % nb};
+  std::size_t n = clip_step(s.b.data(), b.size(), s.a.data(), [&](Vec2 p) { return -dot(p - wall_point, wall_normal); }, nb);
   const double scale2 = extent2(b);
-  drop_repeats(s.a, 1e-28 * scale2);
+  n = drop_repeats(s.a.data(), n, 1e-28 * scale2);
   // The grain is the clipped subject; the wall is the first body (A). The
   // chord lies on the wall line, so the normal is the wall's, exactly.
-  ContactGeometry g = finish(s.a, nb, scale2, wall_normal, false);
+  ContactGeometry g = finish(s.a.data(), n, nb, scale2, wall_normal, false);
   if (g.touching) g.normal = wall_normal;
   return g;
 }

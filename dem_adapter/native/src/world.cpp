@@ -80,6 +80,7 @@ struct World::Impl {
   std::vector<Shape> shapes;
   std::vector<std::size_t> vert_offset;  // into wv, per grain
   std::vector<Vec2> wv;                  // world vertices
+  std::vector<double> ext2;              // polygon_extent2 of each grain's world vertices
   std::uint32_t next_id = 0;
 
   std::vector<Wall> walls;
@@ -145,6 +146,7 @@ struct World::Impl {
     const Vec2 o{x[i], y[i]};
     Vec2* out = wv.data() + vert_offset[i];
     for (std::size_t k = 0; k < bv.size(); ++k) out[k] = o + rotate(bv[k], c, s);
+    ext2[i] = polygon_extent2(verts(i));
   }
 
   void set_masses() {
@@ -264,7 +266,7 @@ struct World::Impl {
       for (const Vec2& v : verts(b)) b_min = std::min(b_min, dot(v - ca, u));
       if (a_max <= b_min) return {};
     }
-    return polygon_polygon(verts(a), ca, verts(b), cb, s);
+    return polygon_polygon(verts(a), ca, verts(b), cb, s, {bound[a], ext2[a], ext2[b]});
   }
 
   Vec2 body_to_world(std::size_t i, Vec2 p) const {
@@ -629,6 +631,7 @@ struct World::Impl {
     erase(mass);
     erase(inertia);
     erase(bound);
+    erase(ext2);
     erase(fx_ext);
     erase(fy_ext);
     erase(t_ext);
@@ -697,6 +700,7 @@ std::uint32_t World::add_grain(const Shape& shape, const Pose& pose, Vec2 veloci
   m.mass.push_back(shape.area() * rho);
   m.inertia.push_back(shape.polar_moment() * rho);
   m.bound.push_back(shape.bounding_radius());
+  m.ext2.push_back(0.0);
   for (auto* v : {&m.fx_ext, &m.fy_ext, &m.t_ext, &m.fx_c, &m.fy_c, &m.t_c}) v->push_back(0.0);
   m.driven.push_back(0);
   m.vert_offset.push_back(m.wv.size());

@@ -52,13 +52,14 @@ struct ContactGeometry {
 };
 
 // Reusable buffers of the clipping, so that the hot loop does not allocate.
-// One per thread; the content between calls means nothing.
+// One per thread; the content (and size) between calls means nothing.
 struct ClipScratch {
   struct Vertex {
     Vec2 p;
     int tag;  // which edge arrives at this vertex: 0..nA-1 from A, nA.. from B
   };
   std::vector<Vertex> a, b;
+  std::vector<double> d;  // inside values of one clipping step
 };
 
 // The convex overlap polygon of A and B (counter-clockwise; empty if none).
@@ -69,6 +70,22 @@ std::vector<Vec2> overlap_polygon(std::span<const Vec2> a, std::span<const Vec2>
 ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb,
                                 ClipScratch& scratch);
 ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb);
+
+// What a caller that steps many pairs knows already (`World` keeps it per
+// grain): radius_a bounds |v - ca| over A's vertices (< 0: unknown), and the
+// polygon_extent2 of A and B. The contact is the same as without them, to
+// the bit; the radius only lets the clipping skip B's edges that cannot cut A.
+struct PolygonPairHints {
+  double radius_a = -1;  // m
+  double extent2_a = 0;  // m^2
+  double extent2_b = 0;  // m^2
+};
+ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb,
+                                ClipScratch& scratch, const PolygonPairHints& hints);
+
+// Square of the larger side of the polygon's axis-aligned bounding box (m^2):
+// the scale of the clipping's roundoff thresholds.
+double polygon_extent2(std::span<const Vec2> a);
 
 ContactGeometry disc_disc(Vec2 ca, double ra, Vec2 cb, double rb);
 // Polygon A and disc B; for a disc first, swap and negate the normal.
