@@ -112,6 +112,13 @@ struct World::Impl {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> cand;
   std::vector<std::int64_t> cand_prev;
   std::vector<Result> results;
+  // Which candidates act on each grain, for gathering the forces grain by
+  // grain (in parallel) in the order of the candidate list: grain i is the
+  // second of the candidates by_b[b_start[i] .. b_start[i+1]) (ascending) and
+  // the first of the candidates a_start[i] .. a_start[i+1]. Rebuilt when the
+  // candidate list changes (cand_of_index is the list it was built for).
+  std::vector<std::uint32_t> b_start, by_b, a_start;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> cand_of_index;
   // One clipping scratch per thread, each on its own cache lines.
   struct alignas(64) Scratch {
     ClipScratch s;
@@ -381,63 +388,136 @@ struct World::Impl {
     c.fallback = g.fallback;
   }
 
-  void grain_contacts(double dt) {
-    // Candidates: the neighbour pairs plus every bonded pair (a bond is
-    // followed even if its grains drifted out of the list's range).
+  // Candidates: the neighbour pairs plus every bonded pair (a bond is
+  // followed even if its grains drifted out of the list's range), ascending,
+  // each with its entry in the previous step's history (or -1). One merge of
+  // the two ascending lists.
+  void build_candidates() {
     cand.clear();
-    {
-      std::size_t q = 0;
-      for (const auto& pr : pairs) {
-        while (q < hist.size() && pair_less(hist[q].ia, hist[q].ib, pr.first, pr.second)) {
-          if (hist[q].bonded) cand.emplace_back(hist[q].ia, hist[q].ib);
-          ++q;
+    cand_prev.clear();
+    const std::size_t nh = hist.size();
+    std::size_t q = 0;
+    for (const auto& pr : pairs) {
+      while (q < nh && pair_less(hist[q].ia, hist[q].ib, pr.first, pr.second)) {
+        if (hist[q].bonded) {
+          cand.emplace_back(hist[q].ia, hist[q].ib);
+          cand_prev.push_back(static_cast<std::int64_t>(q));
         }
-        cand.push_back(pr);
+        ++q;
       }
-      for (; q < hist.size(); ++q)
-        if (hist[q].bonded) cand.emplace_back(hist[q].ia, hist[q].ib);
-      cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
-    }
-    // Previous state of each candidate (both lists ascending).
-    cand_prev.assign(cand.size(), -1);
-    {
-      std::size_t q = 0;
-      for (std::size_t k = 0; k < cand.size(); ++k) {
-        while (q < hist.size() && pair_less(hist[q].ia, hist[q].ib, cand[k].first, cand[k].second)) ++q;
-        if (q < hist.size() && hist[q].ia == cand[k].first && hist[q].ib == cand[k].second)
-          cand_prev[k] = static_cast<std::int64_t>(q);
+      cand.push_back(pr);
+      if (q < nh && hist[q].ia == pr.first && hist[q].ib == pr.second) {
+        cand_prev.push_back(static_cast<std::int64_t>(q));
+        ++q;
+      } else {
+        cand_prev.push_back(-1);
       }
     }
-    results.resize(cand.size());
-    const std::int64_t nc = static_cast<std::int64_t>(cand.size());
-    const int threads = params.threads;
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1 && nc > 512)
-    for (std::int64_t k = 0; k < nc; ++k)
-      pair_force(static_cast<std::size_t>(k), dt, scratch[static_cast<std::size_t>(omp_get_thread_num())].s);
+    for (; q < nh; ++q)
+      if (hist[q].bonded) {
+        cand.emplace_back(hist[q].ia, hist[q].ib);
+        cand_prev.push_back(static_cast<std::int64_t>(q));
+      }
+  }
 
-    // Serial, in candidate order: forces, new contact list, events.
+  void build_force_index() {
+    const std::size_t n = x.size();
+    if (a_start.size() == n + 1 && cand == cand_of_index) return;
+    cand_of_index = cand;
+    b_start.assign(n + 1, 0);
+    a_start.assign(n + 1, 0);
+    for (const auto& c : cand) {
+      ++b_start[c.second + 1];
+      ++a_start[c.first + 1];
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      b_start[i + 1] += b_start[i];
+      a_start[i + 1] += a_start[i];
+    }
+    by_b.resize(cand.size());
+    std::vector<std::uint32_t> fill(b_start.begin(), b_start.end() - 1);
+    for (std::size_t k = 0; k < cand.size(); ++k) by_b[fill[cand[k].second]++] = static_cast<std::uint32_t>(k);
+  }
+
+  // The contact forces on grain i, summed in candidate order (as b before as
+  // a: its pairs as b have a smaller first grain), as a serial loop over the
+  // candidates would.
+  void gather_forces(std::size_t i) {
+    double fx = 0, fy = 0, tq = 0;
+    for (std::uint32_t q = b_start[i]; q < b_start[i + 1]; ++q) {
+      const Result& r = results[by_b[q]];
+      if (!r.exists) continue;
+      fx += r.force.x;
+      fy += r.force.y;
+      tq += r.torque_b;
+    }
+    for (std::uint32_t k = a_start[i]; k < a_start[i + 1]; ++k) {
+      const Result& r = results[k];
+      if (!r.exists) continue;
+      fx -= r.force.x;
+      fy -= r.force.y;
+      tq += r.torque_a;
+    }
+    fx_c[i] = fx;
+    fy_c[i] = fy;
+    t_c[i] = tq;
+  }
+
+  // In candidate order: the new contact list and history, and the events.
+  void collect_contacts() {
     contacts.clear();
     std::vector<History>& next = hist_next;
     next.clear();
     next.reserve(cand.size());
     for (std::size_t k = 0; k < cand.size(); ++k) {
       const Result& r = results[k];
-      const std::size_t a = cand[k].first, b = cand[k].second;
       if (r.broke) {
+        const std::size_t a = cand[k].first, b = cand[k].second;
         events.push_back({cycle, id[a], id[b], r.rec.point, r.type});
         (r.type == BreakType::tensile ? broken_tensile : broken_shear)++;
       }
       if (!r.exists) continue;
-      fx_c[b] += r.force.x;
-      fy_c[b] += r.force.y;
-      t_c[b] += r.torque_b;
-      fx_c[a] -= r.force.x;
-      fy_c[a] -= r.force.y;
-      t_c[a] += r.torque_a;
       contacts.push_back(r.rec);
       next.push_back(r.hist);
     }
     hist.swap(next);
+  }
+
+  // One cycle's forces and motion, in one parallel region: the pair forces,
+  // then the forces gathered per grain (while one thread builds the contact
+  // list), the walls (one thread), and the integration per grain. Every sum
+  // runs in the same order for any number of threads.
+  void forces_and_motion(double dt) {
+    build_candidates();
+    build_force_index();
+    results.resize(cand.size());
+    const std::int64_t nc = static_cast<std::int64_t>(cand.size());
+    const std::int64_t n = static_cast<std::int64_t>(x.size());
+    const int threads = params.threads;
+#pragma omp parallel num_threads(threads) if (threads > 1 && nc > 512)
+    {
+      ClipScratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())].s;
+#pragma omp for schedule(static)
+      for (std::int64_t k = 0; k < nc; ++k) pair_force(static_cast<std::size_t>(k), dt, s);
+#pragma omp single nowait
+      collect_contacts();
+      if (walls.empty()) {
+        // No wall forces to wait for: gather and move each grain in one pass.
+#pragma omp for schedule(dynamic, 128)
+        for (std::int64_t i = 0; i < n; ++i) {
+          gather_forces(static_cast<std::size_t>(i));
+          integrate_one(static_cast<std::size_t>(i), dt);
+        }
+      } else {
+#pragma omp for schedule(dynamic, 128)
+        for (std::int64_t i = 0; i < n; ++i) gather_forces(static_cast<std::size_t>(i));
+#pragma omp single
+        wall_contacts(dt);
+#pragma omp for schedule(static)
+        for (std::int64_t i = 0; i < n; ++i) integrate_one(static_cast<std::size_t>(i), dt);
+      }
+    }
+    if (walls.empty()) wall_contacts(dt);  // clears the wall records
   }
 
   // ---- walls ----------------------------------------------------------------
@@ -525,39 +605,32 @@ struct World::Impl {
     }
   }
 
-  void integrate(double dt) {
+  void integrate_one(std::size_t i, double dt) {
     const double alpha = params.material.local_damping;
     const Vec2 g = params.gravity;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      if (!driven[i]) {
-        double fx = fx_c[i] + fx_ext[i] + mass[i] * g.x;
-        double fy = fy_c[i] + fy_ext[i] + mass[i] * g.y;
-        double tq = t_c[i] + t_ext[i];
-        if (alpha > 0) {
-          fx -= alpha * std::abs(fx) * sgn(vx[i]);
-          fy -= alpha * std::abs(fy) * sgn(vy[i]);
-          tq -= alpha * std::abs(tq) * sgn(omega[i]);
-        }
-        vx[i] += fx / mass[i] * dt;
-        vy[i] += fy / mass[i] * dt;
-        omega[i] += tq / inertia[i] * dt;
+    if (!driven[i]) {
+      double fx = fx_c[i] + fx_ext[i] + mass[i] * g.x;
+      double fy = fy_c[i] + fy_ext[i] + mass[i] * g.y;
+      double tq = t_c[i] + t_ext[i];
+      if (alpha > 0) {
+        fx -= alpha * std::abs(fx) * sgn(vx[i]);
+        fy -= alpha * std::abs(fy) * sgn(vy[i]);
+        tq -= alpha * std::abs(tq) * sgn(omega[i]);
       }
-      x[i] += vx[i] * dt;
-      y[i] += vy[i] * dt;
-      angle[i] += omega[i] * dt;
-      update_vertices(i);
+      vx[i] += fx / mass[i] * dt;
+      vy[i] += fy / mass[i] * dt;
+      omega[i] += tq / inertia[i] * dt;
     }
+    x[i] += vx[i] * dt;
+    y[i] += vy[i] * dt;
+    angle[i] += omega[i] * dt;
+    update_vertices(i);
   }
 
   void step(double dt) {
     if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("dem step: dt must be > 0");
     if (needs_rebuild()) build_neighbours();
-    std::fill(fx_c.begin(), fx_c.end(), 0.0);
-    std::fill(fy_c.begin(), fy_c.end(), 0.0);
-    std::fill(t_c.begin(), t_c.end(), 0.0);
-    grain_contacts(dt);
-    wall_contacts(dt);
-    integrate(dt);
+    forces_and_motion(dt);
     move_walls(dt);
     ++cycle;
     time += dt;
