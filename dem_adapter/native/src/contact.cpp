@@ -43,23 +43,22 @@ std::size_t clip_step(const Vertex* in, std::size_t n, Vertex* out, Inside insid
 // inside(in[k].p).
 std::size_t clip_step_given(const Vertex* in, const double* d, std::size_t n, Vertex* out, int line_tag) {
   if (n == 0) return 0;
+  // Without branches on the signs (they are hard to predict): every vertex
+  // writes its crossing point and itself, and the count moves past what is
+  // kept. A crossing point is computed as the branching form computes it.
   std::size_t m = 0;
-  Vertex s = in[n - 1];
+  Vec2 sp = in[n - 1].p;
   double ds = d[n - 1];
   for (std::size_t k = 0; k < n; ++k) {
     const Vertex e = in[k];
     const double de = d[k];
-    if (de >= 0) {
-      if (ds < 0) {
-        const double t = ds / (ds - de);
-        out[m++] = {s.p + t * (e.p - s.p), line_tag};
-      }
-      out[m++] = e;
-    } else if (ds >= 0) {
-      const double t = ds / (ds - de);
-      out[m++] = {s.p + t * (e.p - s.p), e.tag};
-    }
-    s = e;
+    const bool e_in = de >= 0, s_in = ds >= 0;
+    const double t = ds / (ds - de);
+    out[m] = {sp + t * (e.p - sp), e_in ? line_tag : e.tag};
+    m += e_in != s_in ? 1 : 0;
+    out[m] = e;
+    m += e_in ? 1 : 0;
+    sp = e.p;
     ds = de;
   }
   return m;
