@@ -22,6 +22,8 @@
 #include <sstream>
 #include <string>
 
+#include <spdlog/spdlog.h>
+
 #include "bdl/dem/specimen.hpp"
 #include "bdl/dem_adapter/native_backend.hpp"
 
@@ -244,7 +246,19 @@ struct LiggghtsBackend::Impl {
   void run_script(const Config& c, const std::vector<std::pair<std::string, double>>& vars) {
     close();
     ensure_mpi();
-    std::vector<std::string> args{"liggghts", "-screen", "none", "-log", c.log_path.empty() ? "none" : c.log_path};
+    // LIGGGHTS ends the process when it cannot open its log; an adapter in
+    // another container may not see the orchestrator's run folder, so the
+    // path is tried first and dropped (with a warning) if it cannot be written.
+    std::string log_path = c.log_path;
+    if (!log_path.empty()) {
+      if (FILE* probe = std::fopen(log_path.c_str(), "a")) {
+        std::fclose(probe);
+      } else {
+        spdlog::warn("cannot write the LIGGGHTS log {}: LIGGGHTS runs without a log", log_path);
+        log_path.clear();
+      }
+    }
+    std::vector<std::string> args{"liggghts", "-screen", "none", "-log", log_path.empty() ? "none" : log_path};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     lmp = new LAMMPS_NS::LAMMPS(static_cast<int>(argv.size()), argv.data(), MPI_COMM_WORLD);

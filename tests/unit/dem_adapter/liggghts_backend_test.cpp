@@ -172,6 +172,18 @@ TEST(LiggghtsBackend, RefusesWhatLiggghtsPublicCannotDo) {
   EXPECT_THROW(b.run(10, {}, 0), BadState);
 }
 
+// An adapter in another container may not see the run folder: LIGGGHTS
+// would end the process on a log it cannot open, so the backend drops it.
+TEST(LiggghtsBackend, ALogPathThatCannotBeWrittenIsDroppedNotFatal) {
+  LiggghtsBackend b;
+  Config c = disc_config("monolayer_2d.in");
+  c.log_path = "/nonexistent-bdl-folder/liggghts.log";
+  b.configure(c);
+  EXPECT_EQ(b.prepare(one_grain_at_rest()).grains, 1u);
+  b.run(10, {}, 0);
+  EXPECT_EQ(b.status().cycle, 10u);
+}
+
 TEST(LiggghtsBackend, AScriptWithoutTheCouplingFixIsNamed) {
   LiggghtsBackend b;
   Config c = disc_config("monolayer_2d.in");
