@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -144,6 +145,8 @@ TEST(LiggghtsBackend, ARingsAveragedStressMatchesItsBoundaryLoad) {
   const Status s = b.status();
   EXPECT_EQ(s.grains, prep.grains);
   EXPECT_GT(s.area, 0.0);
+  std::printf("ring of %zu discs at 12.5 kPa: mean stress %.4g Pa (sxx %.4g, syy %.4g)\n", s.grains, s.mean_stress,
+              s.sxx, s.syy);
   EXPECT_NEAR(s.mean_stress, 12.5e3, 0.15 * 12.5e3) << "sxx " << s.sxx << " syy " << s.syy;
   State st;
   b.state(st);
