@@ -133,7 +133,7 @@ ContactGeometry finish(const Vertex* v, std::size_t n, int n_first, double scale
   Vec2 p_ab, p_ba;  // subject -> clipper and clipper -> subject
   for (std::size_t k = 0; k < n; ++k) {
     const bool in_subject = v[k].tag < n_first;
-    const bool out_subject = v[(k + 1) % n].tag < n_first;
+    const bool out_subject = v[k + 1 == n ? 0 : k + 1].tag < n_first;
     if (in_subject && !out_subject) {
       ++n_ab;
       p_ab = v[k].p;
@@ -216,7 +216,11 @@ std::size_t clip_polygons(std::span<const Vec2> a, Vec2 ca, double ra, std::span
   const int na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
   make_room(s, 2 * (a.size() + b.size()) + 8);
   std::size_t n = a.size();
-  for (int k = 0; k < na; ++k) s.a[static_cast<std::size_t>(k)] = {a[static_cast<std::size_t>(k)], (k + na - 1) % na};
+  {
+    Vertex* v = s.a.data();
+    v[0] = {a[0], na - 1};
+    for (int k = 1; k < na; ++k) v[k] = {a[static_cast<std::size_t>(k)], k - 1};
+  }
   // Distance margin: far above the roundoff of the vertices, of the clipped
   // points and of the inside test (relative 1e-6 of the radius, 1e-12 of the
   // coordinates), far below anything that matters for which edges get skipped.
@@ -224,7 +228,7 @@ std::size_t clip_polygons(std::span<const Vec2> a, Vec2 ca, double ra, std::span
   const double reach = ra + margin;
   for (int j = 0; j < nb && n > 0; ++j) {
     const Vec2 bj = b[static_cast<std::size_t>(j)];
-    const Vec2 e = b[static_cast<std::size_t>((j + 1) % nb)] - bj;
+    const Vec2 e = b[static_cast<std::size_t>(j + 1 == nb ? 0 : j + 1)] - bj;
     if (ra >= 0) {
       // cross(e, ca - bj) / |e| is the signed distance of ca inside the line.
       const double c = cross(e, ca - bj);

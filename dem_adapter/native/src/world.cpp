@@ -152,8 +152,19 @@ struct World::Impl {
     const double c = std::cos(angle[i]), s = std::sin(angle[i]);
     const Vec2 o{x[i], y[i]};
     Vec2* out = wv.data() + vert_offset[i];
-    for (std::size_t k = 0; k < bv.size(); ++k) out[k] = o + rotate(bv[k], c, s);
-    ext2[i] = polygon_extent2(verts(i));
+    // The rotated vertices and their bounding box (polygon_extent2) in one pass.
+    Vec2 lo = o + rotate(bv[0], c, s), hi = lo;
+    out[0] = lo;
+    for (std::size_t k = 1; k < bv.size(); ++k) {
+      const Vec2 p = o + rotate(bv[k], c, s);
+      out[k] = p;
+      lo.x = std::min(lo.x, p.x);
+      hi.x = std::max(hi.x, p.x);
+      lo.y = std::min(lo.y, p.y);
+      hi.y = std::max(hi.y, p.y);
+    }
+    const double side = std::max(hi.x - lo.x, hi.y - lo.y);
+    ext2[i] = side * side;
   }
 
   void set_masses() {
@@ -264,14 +275,21 @@ struct World::Impl {
     }
     // Cheap rejection on the line of centres (one separating-axis test):
     // most pairs whose bounding circles overlap do not touch.
-    const double len = norm(d);
-    if (len > 0) {
-      const Vec2 u = (1.0 / len) * d;
+    // The projections are on d itself, not normalised (the order is the
+    // same), and B's loop stops at the first vertex below A's maximum. The
+    // decision can differ from the normalised test's only where the two
+    // extents meet to roundoff, and then the overlap area is far below the
+    // clipping's touching threshold: the contact is the same either way.
+    if (d.x != 0 || d.y != 0) {
       double a_max = -std::numeric_limits<double>::max();
-      for (const Vec2& v : verts(a)) a_max = std::max(a_max, dot(v - ca, u));
-      double b_min = std::numeric_limits<double>::max();
-      for (const Vec2& v : verts(b)) b_min = std::min(b_min, dot(v - ca, u));
-      if (a_max <= b_min) return {};
+      for (const Vec2& v : verts(a)) a_max = std::max(a_max, dot(v - ca, d));
+      bool separated = true;
+      for (const Vec2& v : verts(b))
+        if (dot(v - ca, d) < a_max) {
+          separated = false;
+          break;
+        }
+      if (separated) return {};
     }
     return polygon_polygon(verts(a), ca, verts(b), cb, s, {bound[a], ext2[a], ext2[b]});
   }
