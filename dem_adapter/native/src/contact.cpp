@@ -212,44 +212,51 @@ void make_room(ClipScratch& s, std::size_t n) {
 // the bit. The test is on A's bounding circle, centre ca and radius ra (ra < 0:
 // no skipping). For two grains in contact only the few edges of B facing A
 // are left to clip.
-std::size_t clip_polygons(std::span<const Vec2> a, Vec2 ca, double ra, std::span<const Vec2> b, ClipScratch& s) {
-  const int na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
-  make_room(s, 2 * (a.size() + b.size()) + 8);
-  std::size_t n = a.size();
-  {
-    Vertex* v = s.a.data();
-    v[0] = {a[0], na - 1};
-    for (int k = 1; k < na; ++k) v[k] = {a[static_cast<std::size_t>(k)], k - 1};
-  }
+// The clipping on raw buffers: `cur` and `nxt` have room for
+// 2 (nA + nB) + 8 vertices, `d` for nA + nB values; the result is left in
+// `cur` (the two are swapped as the steps go).
+std::size_t clip_buffers(const Vec2* a, int na, Vec2 ca, double ra, const Vec2* b, int nb, Vertex*& cur, Vertex*& nxt,
+                         double* d) {
+  std::size_t n = static_cast<std::size_t>(na);
+  cur[0] = {a[0], na - 1};
+  for (int k = 1; k < na; ++k) cur[k] = {a[k], k - 1};
   // Distance margin: far above the roundoff of the vertices, of the clipped
   // points and of the inside test (relative 1e-6 of the radius, 1e-12 of the
   // coordinates), far below anything that matters for which edges get skipped.
   const double margin = 1e-6 * ra + 1e-12 * (std::abs(ca.x) + std::abs(ca.y));
   const double reach = ra + margin;
   for (int j = 0; j < nb && n > 0; ++j) {
-    const Vec2 bj = b[static_cast<std::size_t>(j)];
-    const Vec2 e = b[static_cast<std::size_t>(j + 1 == nb ? 0 : j + 1)] - bj;
+    const Vec2 bj = b[j];
+    const Vec2 e = b[j + 1 == nb ? 0 : j + 1] - bj;
     if (ra >= 0) {
       // cross(e, ca - bj) / |e| is the signed distance of ca inside the line.
       const double c = cross(e, ca - bj);
       const double r = reach + 1e-12 * (std::abs(bj.x) + std::abs(bj.y));
       if (c > 0 && c * c > dot(e, e) * (r * r)) continue;
     }
-    if (s.b.size() < 2 * n) make_room(s, 2 * n);
     // The inside values first: when none is negative the step would copy the
-    // polygon unchanged, so it is skipped (exactly).
-    if (s.d.size() < n) s.d.resize(2 * n);
-    double* d = s.d.data();
-    const Vertex* v = s.a.data();
+    // polygon unchanged, so it is skipped (exactly). A step adds at most one
+    // vertex, so n <= nA + nB and a step writes at most 2 (nA + nB).
     bool all_in = true;
     for (std::size_t k = 0; k < n; ++k) {
-      d[k] = cross(e, v[k].p - bj);
+      d[k] = cross(e, cur[k].p - bj);
       all_in &= d[k] >= 0;
     }
     if (all_in) continue;
-    n = clip_step_given(v, d, n, s.b.data(), na + j);
-    std::swap(s.a, s.b);
+    n = clip_step_given(cur, d, n, nxt, na + j);
+    std::swap(cur, nxt);
   }
+  return n;
+}
+
+std::size_t clip_polygons(std::span<const Vec2> a, Vec2 ca, double ra, std::span<const Vec2> b, ClipScratch& s) {
+  const std::size_t room = 2 * (a.size() + b.size()) + 8;
+  make_room(s, room);
+  if (s.d.size() < room) s.d.resize(room);
+  Vertex *cur = s.a.data(), *nxt = s.b.data();
+  const std::size_t n = clip_buffers(a.data(), static_cast<int>(a.size()), ca, ra, b.data(),
+                                     static_cast<int>(b.size()), cur, nxt, s.d.data());
+  if (cur != s.a.data()) std::swap(s.a, s.b);
   return n;
 }
 

@@ -346,8 +346,12 @@ struct World::Impl {
     const double vn = dot(vrel, n), vt = dot(vrel, t);
 
     const double meff = effective_mass(a, b);
-    const double cn = 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
-    const double cs = 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
+    // Without dashpots (the default) the square roots are skipped: 2 * 0 *
+    // sqrt(..) is 0 as well.
+    const double cn =
+        m.normal_viscous_damping == 0 ? 0.0 : 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
+    const double cs =
+        m.shear_viscous_damping == 0 ? 0.0 : 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
 
     double fs = h.fs - m.shear_stiffness * vt * dt;
     double fn_el = m.normal_stiffness * un;
@@ -571,8 +575,11 @@ struct World::Impl {
         const Vec2 vrel = vg - wl.velocity;
         const double vn = dot(vrel, n), vt = dot(vrel, t);
         const double meff = mass[i];
-        const double cn = 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
-        const double cs = 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
+        const double cn = m.normal_viscous_damping == 0
+                              ? 0.0
+                              : 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
+        const double cs =
+            m.shear_viscous_damping == 0 ? 0.0 : 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
         const double fn_el = m.normal_stiffness * g.overlap;
         const double fn = std::max(0.0, fn_el - cn * vn);
         double fs = h.fs - m.shear_stiffness * vt * dt;
