@@ -273,23 +273,53 @@ struct World::Impl {
       std::swap(g.chord_start, g.chord_end);
       return g;
     }
-    // Cheap rejection on the line of centres (one separating-axis test):
-    // most pairs whose bounding circles overlap do not touch.
-    // The projections are on d itself, not normalised (the order is the
-    // same), and B's loop stops at the first vertex below A's maximum. The
-    // decision can differ from the normalised test's only where the two
-    // extents meet to roundoff, and then the overlap area is far below the
-    // clipping's touching threshold: the contact is the same either way.
+    // Cheap rejection (separating-axis tests): most pairs whose bounding
+    // circles overlap do not touch. First the line of centres, projected on
+    // d itself, not normalised (the order is the same); then the edge lines
+    // at the two extreme vertices along it, A's (all of B outside one of
+    // them) and B's (all of A outside one of them), each test starting from
+    // the other body's extreme vertex, which is nearly always inside when the
+    // bodies touch. A rejected pair has no overlap area, or one of the order
+    // of roundoff and far below the clipping's touching threshold: the
+    // contact is the same as without the tests.
     if (d.x != 0 || d.y != 0) {
+      const std::span<const Vec2> va = verts(a), vb = verts(b);
+      const std::size_t na = va.size(), nb = vb.size();
       double a_max = -std::numeric_limits<double>::max();
-      for (const Vec2& v : verts(a)) a_max = std::max(a_max, dot(v - ca, d));
-      bool separated = true;
-      for (const Vec2& v : verts(b))
-        if (dot(v - ca, d) < a_max) {
-          separated = false;
-          break;
+      std::size_t ia = 0;
+      for (std::size_t k = 0; k < na; ++k) {
+        const double q = dot(va[k] - ca, d);
+        if (q > a_max) {
+          a_max = q;
+          ia = k;
         }
-      if (separated) return {};
+      }
+      double b_min = std::numeric_limits<double>::max();
+      std::size_t jb = 0;
+      for (std::size_t k = 0; k < nb; ++k) {
+        const double q = dot(vb[k] - ca, d);
+        if (q < b_min) {
+          b_min = q;
+          jb = k;
+        }
+      }
+      if (a_max <= b_min) return {};
+      // True when no vertex of q is strictly inside the line through p0
+      // along e (the polygon's inside is on the left).
+      const auto all_outside = [](Vec2 p0, Vec2 e, std::span<const Vec2> q, std::size_t first) {
+        if (cross(e, q[first] - p0) > 0) return false;
+        for (const Vec2& v : q)
+          if (cross(e, v - p0) > 0) return false;
+        return true;
+      };
+      {
+        const Vec2 p = va[ia], pm = va[ia == 0 ? na - 1 : ia - 1], pp = va[ia + 1 == na ? 0 : ia + 1];
+        if (all_outside(pm, p - pm, vb, jb) || all_outside(p, pp - p, vb, jb)) return {};
+      }
+      {
+        const Vec2 p = vb[jb], pm = vb[jb == 0 ? nb - 1 : jb - 1], pp = vb[jb + 1 == nb ? 0 : jb + 1];
+        if (all_outside(pm, p - pm, va, ia) || all_outside(p, pp - p, va, ia)) return {};
+      }
     }
     return polygon_polygon(verts(a), ca, verts(b), cb, s, {bound[a], ext2[a], ext2[b]});
   }
