@@ -152,8 +152,19 @@ struct World::Impl {
     const double c = std::cos(angle[i]), s = std::sin(angle[i]);
     const Vec2 o{x[i], y[i]};
     Vec2* out = wv.data() + vert_offset[i];
-    for (std::size_t k = 0; k < bv.size(); ++k) out[k] = o + rotate(bv[k], c, s);
-    ext2[i] = polygon_extent2(verts(i));
+    // The rotated vertices and their bounding box (polygon_extent2) in one pass.
+    Vec2 lo = o + rotate(bv[0], c, s), hi = lo;
+    out[0] = lo;
+    for (std::size_t k = 1; k < bv.size(); ++k) {
+      const Vec2 p = o + rotate(bv[k], c, s);
+      out[k] = p;
+      lo.x = std::min(lo.x, p.x);
+      hi.x = std::max(hi.x, p.x);
+      lo.y = std::min(lo.y, p.y);
+      hi.y = std::max(hi.y, p.y);
+    }
+    const double side = std::max(hi.x - lo.x, hi.y - lo.y);
+    ext2[i] = side * side;
   }
 
   void set_masses() {
@@ -262,16 +273,53 @@ struct World::Impl {
       std::swap(g.chord_start, g.chord_end);
       return g;
     }
-    // Cheap rejection on the line of centres (one separating-axis test):
-    // most pairs whose bounding circles overlap do not touch.
-    const double len = norm(d);
-    if (len > 0) {
-      const Vec2 u = (1.0 / len) * d;
+    // Cheap rejection (separating-axis tests): most pairs whose bounding
+    // circles overlap do not touch. First the line of centres, projected on
+    // d itself, not normalised (the order is the same); then the edge lines
+    // at the two extreme vertices along it, A's (all of B outside one of
+    // them) and B's (all of A outside one of them), each test starting from
+    // the other body's extreme vertex, which is nearly always inside when the
+    // bodies touch. A rejected pair has no overlap area, or one of the order
+    // of roundoff and far below the clipping's touching threshold: the
+    // contact is the same as without the tests.
+    if (d.x != 0 || d.y != 0) {
+      const std::span<const Vec2> va = verts(a), vb = verts(b);
+      const std::size_t na = va.size(), nb = vb.size();
       double a_max = -std::numeric_limits<double>::max();
-      for (const Vec2& v : verts(a)) a_max = std::max(a_max, dot(v - ca, u));
+      std::size_t ia = 0;
+      for (std::size_t k = 0; k < na; ++k) {
+        const double q = dot(va[k] - ca, d);
+        if (q > a_max) {
+          a_max = q;
+          ia = k;
+        }
+      }
       double b_min = std::numeric_limits<double>::max();
-      for (const Vec2& v : verts(b)) b_min = std::min(b_min, dot(v - ca, u));
+      std::size_t jb = 0;
+      for (std::size_t k = 0; k < nb; ++k) {
+        const double q = dot(vb[k] - ca, d);
+        if (q < b_min) {
+          b_min = q;
+          jb = k;
+        }
+      }
       if (a_max <= b_min) return {};
+      // True when no vertex of q is strictly inside the line through p0
+      // along e (the polygon's inside is on the left).
+      const auto all_outside = [](Vec2 p0, Vec2 e, std::span<const Vec2> q, std::size_t first) {
+        if (cross(e, q[first] - p0) > 0) return false;
+        for (const Vec2& v : q)
+          if (cross(e, v - p0) > 0) return false;
+        return true;
+      };
+      {
+        const Vec2 p = va[ia], pm = va[ia == 0 ? na - 1 : ia - 1], pp = va[ia + 1 == na ? 0 : ia + 1];
+        if (all_outside(pm, p - pm, vb, jb) || all_outside(p, pp - p, vb, jb)) return {};
+      }
+      {
+        const Vec2 p = vb[jb], pm = vb[jb == 0 ? nb - 1 : jb - 1], pp = vb[jb + 1 == nb ? 0 : jb + 1];
+        if (all_outside(pm, p - pm, va, ia) || all_outside(p, pp - p, va, ia)) return {};
+      }
     }
     return polygon_polygon(verts(a), ca, verts(b), cb, s, {bound[a], ext2[a], ext2[b]});
   }
@@ -328,8 +376,12 @@ struct World::Impl {
     const double vn = dot(vrel, n), vt = dot(vrel, t);
 
     const double meff = effective_mass(a, b);
-    const double cn = 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
-    const double cs = 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
+    // Without dashpots (the default) the square roots are skipped: 2 * 0 *
+    // sqrt(..) is 0 as well.
+    const double cn =
+        m.normal_viscous_damping == 0 ? 0.0 : 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
+    const double cs =
+        m.shear_viscous_damping == 0 ? 0.0 : 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
 
     double fs = h.fs - m.shear_stiffness * vt * dt;
     double fn_el = m.normal_stiffness * un;
@@ -553,8 +605,11 @@ struct World::Impl {
         const Vec2 vrel = vg - wl.velocity;
         const double vn = dot(vrel, n), vt = dot(vrel, t);
         const double meff = mass[i];
-        const double cn = 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
-        const double cs = 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
+        const double cn = m.normal_viscous_damping == 0
+                              ? 0.0
+                              : 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
+        const double cs =
+            m.shear_viscous_damping == 0 ? 0.0 : 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
         const double fn_el = m.normal_stiffness * g.overlap;
         const double fn = std::max(0.0, fn_el - cn * vn);
         double fs = h.fs - m.shear_stiffness * vt * dt;
