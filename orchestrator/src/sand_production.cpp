@@ -185,6 +185,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   std::uint64_t last_row = 0;
   bool mach_warned = false;
   bool mach_stop = false;  // the flow passed Mach 0.3 after the ring had turned catastrophic
+  // More produced than the catastrophic fraction of the grains left after drilling.
+  const auto past_fraction = [&] {
+    return static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling);
+  };
   for (std::size_t s = 0; s < sch.confining_stress_pa.size(); ++s) {
     const double sigma = sch.confining_stress_pa[s];
     v1::DemLoad load;
@@ -246,8 +250,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           st.produced += inside.size();
           st.per_segment[k] += inside.size();
         }
-        if (sch.stop_at_catastrophic &&
-            static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling)) {
+        if (sch.stop_at_catastrophic && past_fraction()) {
           stop_now = true;
           left = 0;  // the row below is written, then the stage ends
         }
@@ -265,9 +268,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
         // A ring that has already produced past the catastrophic fraction
         // and now drives the flow past Mach 0.3 is catastrophic at this
         // stage: the stage is recorded as such and the run ends after it.
-        const bool past_fraction =
-            static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling);
-        if (status.max_mach() > 0.3 && past_fraction && !mach_stop) {
+        if (status.max_mach() > 0.3 && past_fraction() && !mach_stop) {
           spdlog::warn("the Mach number reached {:.3f} at cycle {} with {} grains produced (past the catastrophic "
                        "fraction): the stage ends here and so does the run",
                        status.max_mach(), status.cycle(), produced_total);
@@ -339,7 +340,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
                  s + 1, sigma / 1e3, st.produced, produced_total, st.mean_stress, st.relaxation, st.type);
     if (!initiation && st.produced > 0) initiation = sigma;
     const bool cat_now = stop_now ||
-                         static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling) ||
+                         past_fraction() ||
                          st.relaxation > cat.stress_relaxation;
     stages.push_back(st);
     publish();

@@ -186,11 +186,6 @@ struct LiggghtsBackend::Impl {
     return {id, sx, sy, radius, radius, touching};
   }
 
-  double area() const {
-    if (kind != SpecimenKind::ring) return 0;
-    return ring->area(ring_view(false)) - kPi * cavity_radius * cavity_radius;
-  }
-
   void reload_ring(double stress) {
     const dem::RingGrains g = ring_view(true);
     boundary_fx.resize(id.size());
@@ -595,8 +590,10 @@ Status LiggghtsBackend::status() {
     s.kinetic_energy += 0.5 * m.mass_disc[k] * v2 + 0.5 * m.inertia_disc[k] * a->omega[i][2] * a->omega[i][2];
   }
   if (m.kind == SpecimenKind::ring) {
-    m.ring->detect(m.ring_view(true));
-    s.area = m.area();
+    // The area follows the grains: the boundary is found again for it, as native does.
+    const dem::RingGrains g = m.ring_view(true);
+    m.ring->detect(g);
+    s.area = m.ring->area(g) - kPi * m.cavity_radius * m.cavity_radius;
   }
   if (s.area > 0) {
     // The contact virial of this instant: a set-up run tallies it (the
