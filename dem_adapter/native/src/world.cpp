@@ -14,8 +14,12 @@ namespace bdl::dem {
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+// Separating-axis witnesses of a neighbour pair (World::Impl::witness).
+constexpr std::uint8_t kNoWitness = 255;
+constexpr std::uint8_t kEdgeOfB = 128;
 
-double sgn(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
+// Without branches: the signs of the grains' velocities are not predictable.
+double sgn(double v) { return static_cast<double>((v > 0) - (v < 0)); }
 
 void check_material(const MaterialParams& m) {
   auto bad = [](const std::string& what) { throw std::invalid_argument("dem material: " + what); };
@@ -102,6 +106,11 @@ struct World::Impl {
 
   // Neighbour list.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  // Per neighbour pair, the separating axis that last rejected it
+  // (kNoWitness, or an edge: A's k, or kEdgeOfB + B's k). Neighbours that
+  // are not touching usually stay apart for many steps along the same edge
+  // line, so that one line is tried before the full test.
+  std::vector<std::uint8_t> witness;
   std::vector<double> x_build, y_build;
   bool dirty = true;
   double skin = 0;
@@ -111,6 +120,14 @@ struct World::Impl {
   // Per-step work arrays.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> cand;
   std::vector<std::int64_t> cand_prev;
+  std::vector<std::int64_t> cand_pair;  // the candidate's entry in `pairs`, or -1 (a bond only)
+  // The candidates' entries in the history the step wrote (or -1), and
+  // whether the next step has the same candidates: no neighbour rebuild, no
+  // change of the history from outside a step, and every candidate that is
+  // one for its bond alone still bonded. Then the merge is skipped.
+  std::vector<std::int64_t> next_prev;
+  bool same_candidates = false;
+  bool reused_candidates = false;  // this step's candidates are the last step's
   std::vector<Result> results;
   // Which candidates act on each grain, for gathering the forces grain by
   // grain (in parallel) in the order of the candidate list: grain i is the
@@ -256,10 +273,16 @@ struct World::Impl {
         }
     }
     std::sort(pairs.begin(), pairs.end());
+    witness.assign(pairs.size(), kNoWitness);
+    same_candidates = false;
   }
 
   // ---- geometry of a grain pair -----------------------------------------------
-  ContactGeometry pair_geometry(std::size_t a, std::size_t b, ClipScratch& s) const {
+  // `sat` asks for the cheap rejection tests first (for pairs that did not
+  // touch in the last step); `w`, if given, is the pair's witness, read and
+  // updated. Neither changes the result, only how fast a pair apart is found.
+  ContactGeometry pair_geometry(std::size_t a, std::size_t b, ClipScratch& s, bool sat = true,
+                                std::uint8_t* w = nullptr) const {
     const Vec2 ca{x[a], y[a]}, cb{x[b], y[b]};
     const Vec2 d = cb - ca;
     const double r = bound[a] + bound[b];
@@ -273,55 +296,76 @@ struct World::Impl {
       std::swap(g.chord_start, g.chord_end);
       return g;
     }
-    // Cheap rejection (separating-axis tests): most pairs whose bounding
-    // circles overlap do not touch. First the line of centres, projected on
-    // d itself, not normalised (the order is the same); then the edge lines
-    // at the two extreme vertices along it, A's (all of B outside one of
-    // them) and B's (all of A outside one of them), each test starting from
-    // the other body's extreme vertex, which is nearly always inside when the
-    // bodies touch. A rejected pair has no overlap area, or one of the order
-    // of roundoff and far below the clipping's touching threshold: the
-    // contact is the same as without the tests.
-    if (d.x != 0 || d.y != 0) {
-      const std::span<const Vec2> va = verts(a), vb = verts(b);
-      const std::size_t na = va.size(), nb = vb.size();
-      double a_max = -std::numeric_limits<double>::max();
-      std::size_t ia = 0;
-      for (std::size_t k = 0; k < na; ++k) {
-        const double q = dot(va[k] - ca, d);
-        if (q > a_max) {
-          a_max = q;
-          ia = k;
-        }
+    if (sat && (d.x != 0 || d.y != 0) && separated(a, b, ca, d, w)) return {};
+    return polygon_polygon(verts(a), ca, verts(b), cb, s, {bound[a], ext2[a], ext2[b]});
+  }
+
+  // Cheap rejection (separating-axis tests): most pairs whose bounding
+  // circles overlap do not touch. The witness first (an edge line that
+  // separated the pair before); then the line of centres, projected on d
+  // itself, not normalised (the order is the same); then the edge lines at
+  // the two extreme vertices along it, A's (all of B outside one of them)
+  // and B's (all of A outside one of them), each test starting from the other
+  // body's extreme vertex, which is nearly always inside when the bodies
+  // touch. A separating line leaves at most a zero-area overlap (every vertex
+  // of the other body on or outside it), far below the clipping's touching
+  // threshold: the contact is the same as without the tests.
+  bool separated(std::size_t a, std::size_t b, Vec2 ca, Vec2 d, std::uint8_t* w) const {
+    const std::span<const Vec2> va = verts(a), vb = verts(b);
+    const std::size_t na = va.size(), nb = vb.size();
+    // True when no vertex of q is strictly inside the line through p0
+    // along e (the polygon's inside is on the left).
+    const auto all_outside = [](Vec2 p0, Vec2 e, std::span<const Vec2> q, std::size_t first) {
+      if (cross(e, q[first] - p0) > 0) return false;
+      for (const Vec2& v : q)
+        if (cross(e, v - p0) > 0) return false;
+      return true;
+    };
+    const auto edge_separates = [&](std::uint8_t code) {
+      if (code < kEdgeOfB) {
+        const std::size_t k = code;
+        return k < na && all_outside(va[k], va[k + 1 == na ? 0 : k + 1] - va[k], vb, 0);
       }
-      double b_min = std::numeric_limits<double>::max();
-      std::size_t jb = 0;
-      for (std::size_t k = 0; k < nb; ++k) {
-        const double q = dot(vb[k] - ca, d);
-        if (q < b_min) {
-          b_min = q;
-          jb = k;
-        }
-      }
-      if (a_max <= b_min) return {};
-      // True when no vertex of q is strictly inside the line through p0
-      // along e (the polygon's inside is on the left).
-      const auto all_outside = [](Vec2 p0, Vec2 e, std::span<const Vec2> q, std::size_t first) {
-        if (cross(e, q[first] - p0) > 0) return false;
-        for (const Vec2& v : q)
-          if (cross(e, v - p0) > 0) return false;
-        return true;
-      };
-      {
-        const Vec2 p = va[ia], pm = va[ia == 0 ? na - 1 : ia - 1], pp = va[ia + 1 == na ? 0 : ia + 1];
-        if (all_outside(pm, p - pm, vb, jb) || all_outside(p, pp - p, vb, jb)) return {};
-      }
-      {
-        const Vec2 p = vb[jb], pm = vb[jb == 0 ? nb - 1 : jb - 1], pp = vb[jb + 1 == nb ? 0 : jb + 1];
-        if (all_outside(pm, p - pm, va, ia) || all_outside(p, pp - p, va, ia)) return {};
+      const std::size_t k = code - kEdgeOfB;
+      return k < nb && all_outside(vb[k], vb[k + 1 == nb ? 0 : k + 1] - vb[k], va, 0);
+    };
+    if (w != nullptr && *w != kNoWitness && edge_separates(*w)) return true;
+    double a_max = -std::numeric_limits<double>::max();
+    std::size_t ia = 0;
+    for (std::size_t k = 0; k < na; ++k) {
+      const double q = dot(va[k] - ca, d);
+      if (q > a_max) {
+        a_max = q;
+        ia = k;
       }
     }
-    return polygon_polygon(verts(a), ca, verts(b), cb, s, {bound[a], ext2[a], ext2[b]});
+    double b_min = std::numeric_limits<double>::max();
+    std::size_t jb = 0;
+    for (std::size_t k = 0; k < nb; ++k) {
+      const double q = dot(vb[k] - ca, d);
+      if (q < b_min) {
+        b_min = q;
+        jb = k;
+      }
+    }
+    if (a_max <= b_min) return true;
+    const auto found = [&](std::uint8_t code) {
+      if (w != nullptr) *w = code;
+      return true;
+    };
+    {
+      const std::size_t im = ia == 0 ? na - 1 : ia - 1, ip = ia + 1 == na ? 0 : ia + 1;
+      const Vec2 p = va[ia], pm = va[im], pp = va[ip];
+      if (all_outside(pm, p - pm, vb, jb)) return found(static_cast<std::uint8_t>(im));
+      if (all_outside(p, pp - p, vb, jb)) return found(static_cast<std::uint8_t>(ia));
+    }
+    {
+      const std::size_t jm = jb == 0 ? nb - 1 : jb - 1, jp = jb + 1 == nb ? 0 : jb + 1;
+      const Vec2 p = vb[jb], pm = vb[jm], pp = vb[jp];
+      if (all_outside(pm, p - pm, va, ia)) return found(static_cast<std::uint8_t>(kEdgeOfB + jm));
+      if (all_outside(p, pp - p, va, ia)) return found(static_cast<std::uint8_t>(kEdgeOfB + jb));
+    }
+    return false;
   }
 
   Vec2 body_to_world(std::size_t i, Vec2 p) const {
@@ -339,12 +383,18 @@ struct World::Impl {
 
   // ---- the contact law of one grain pair ---------------------------------------
   void pair_force(std::size_t k, double dt, ClipScratch& s) {
+    // Only the flags are reset: a pair apart (most candidates) writes nothing
+    // else, and every field read for a contact is written below.
     Result& res = results[k];
-    res = Result{};
+    res.exists = false;
+    res.broke = false;
     const std::size_t a = cand[k].first, b = cand[k].second;
     const History* prev = cand_prev[k] >= 0 ? &hist[static_cast<std::size_t>(cand_prev[k])] : nullptr;
     const bool bonded = prev != nullptr && prev->bonded;
-    const ContactGeometry g = pair_geometry(a, b, s);
+    // A pair that touched in the last step nearly always still does: straight
+    // to the clipping.
+    std::uint8_t* w = cand_pair[k] >= 0 ? &witness[static_cast<std::size_t>(cand_pair[k])] : nullptr;
+    const ContactGeometry g = pair_geometry(a, b, s, prev == nullptr, w);
     if (!g.touching && !bonded) return;
 
     const MaterialParams& m = params.material;
@@ -445,19 +495,28 @@ struct World::Impl {
   // each with its entry in the previous step's history (or -1). One merge of
   // the two ascending lists.
   void build_candidates() {
+    reused_candidates = same_candidates;
+    if (same_candidates) {
+      cand_prev.swap(next_prev);
+      return;
+    }
     cand.clear();
     cand_prev.clear();
+    cand_pair.clear();
     const std::size_t nh = hist.size();
     std::size_t q = 0;
-    for (const auto& pr : pairs) {
+    for (std::size_t ip = 0; ip < pairs.size(); ++ip) {
+      const auto& pr = pairs[ip];
       while (q < nh && pair_less(hist[q].ia, hist[q].ib, pr.first, pr.second)) {
         if (hist[q].bonded) {
           cand.emplace_back(hist[q].ia, hist[q].ib);
           cand_prev.push_back(static_cast<std::int64_t>(q));
+          cand_pair.push_back(-1);
         }
         ++q;
       }
       cand.push_back(pr);
+      cand_pair.push_back(static_cast<std::int64_t>(ip));
       if (q < nh && hist[q].ia == pr.first && hist[q].ib == pr.second) {
         cand_prev.push_back(static_cast<std::int64_t>(q));
         ++q;
@@ -469,12 +528,13 @@ struct World::Impl {
       if (hist[q].bonded) {
         cand.emplace_back(hist[q].ia, hist[q].ib);
         cand_prev.push_back(static_cast<std::int64_t>(q));
+        cand_pair.push_back(-1);
       }
   }
 
   void build_force_index() {
     const std::size_t n = x.size();
-    if (a_start.size() == n + 1 && cand == cand_of_index) return;
+    if (a_start.size() == n + 1 && (reused_candidates || cand == cand_of_index)) return;
     cand_of_index = cand;
     b_start.assign(n + 1, 0);
     a_start.assign(n + 1, 0);
@@ -521,6 +581,8 @@ struct World::Impl {
     std::vector<History>& next = hist_next;
     next.clear();
     next.reserve(cand.size());
+    next_prev.resize(cand.size());
+    bool same = true;
     for (std::size_t k = 0; k < cand.size(); ++k) {
       const Result& r = results[k];
       if (r.broke) {
@@ -528,10 +590,16 @@ struct World::Impl {
         events.push_back({cycle, id[a], id[b], r.rec.point, r.type});
         (r.type == BreakType::tensile ? broken_tensile : broken_shear)++;
       }
-      if (!r.exists) continue;
+      if (cand_pair[k] < 0) same &= r.exists && r.hist.bonded;
+      if (!r.exists) {
+        next_prev[k] = -1;
+        continue;
+      }
+      next_prev[k] = static_cast<std::int64_t>(next.size());
       contacts.push_back(r.rec);
       next.push_back(r.hist);
     }
+    same_candidates = same;
     hist.swap(next);
   }
 
@@ -738,6 +806,7 @@ struct World::Impl {
     }
     flush_until(kNone, kNone);
     hist.swap(nh);
+    same_candidates = false;
     contacts.swap(nc);
     return created;
   }
@@ -782,6 +851,7 @@ struct World::Impl {
       ++w;
     }
     hist.resize(w);
+    same_candidates = false;
     contacts.resize(w);
     w = 0;
     for (std::size_t k = 0; k < whist.size(); ++k) {
