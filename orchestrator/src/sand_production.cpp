@@ -177,16 +177,31 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     j["fluid_mass_drift"] = st.mass_drift ? json(*st.mass_drift) : json(nullptr);
     return j;
   };
-  const auto publish = [&] {
+  // Grains in the ring as dem_adapter last counted them, less those removed since.
+  std::uint64_t grains_now = after_drilling;
+  // `ask_dem`: count the grains again (not after a signal, when the peers
+  // may be gone or still busy with the interrupted request).
+  const auto publish = [&](bool ask_dem = true) {
     json js = json::array();
     for (const auto& st : stages) js.push_back(stage_json(st));
     summary["initiation_stress"] = initiation ? json(*initiation) : json(nullptr);
     summary["catastrophic_stress"] = catastrophic ? json(*catastrophic) : json(nullptr);
     summary["produced_total"] = produced_total;
     // Counted by dem_adapter, not derived: remaining + produced = after drilling.
-    dem.state(state);
-    summary["grains_remaining"] = state.id_size();
+    if (ask_dem) {
+      dem.state(state);
+      grains_now = static_cast<std::uint64_t>(state.id_size());
+    }
+    summary["grains_remaining"] = grains_now;
     summary["stages"] = js;
+  };
+  // How far the run got, for a finished run and a failed or interrupted one.
+  const auto record_totals = [&] {
+    summary["cycles"] = done;
+    summary["steps"] = cycle_now;  // DEM cycles so far, preparation included (as biaxial and ucs)
+    summary["numerics"]["max_mach"] = max_mach;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary["wall_time_per_million_cycles_s"] = done > 0 ? wall / (static_cast<double>(done) / 1e6) : 0.0;
   };
   double previous_sigma = c.dem.specimen.compaction.stress_pa;
   std::uint64_t last_row = 0;
@@ -220,6 +235,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     // once; with stop_at_catastrophic the run ends there, mid-stage, rather
     // than driving a collapsing ring on (grains at metres per second).
     bool stop_now = false;
+    try {
     for (std::size_t k = 0; k < segments && !stop_now; ++k) {
       const double dp = sch.pressure_ramp_pa[k];
       lbm.set_pressure("outer", dp);
@@ -250,6 +266,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
         max_mach = std::max(max_mach, status.max_mach());
         // Erosion: every grain whose centre is in the cavity is produced.
         dem.state(state);
+        grains_now = static_cast<std::uint64_t>(state.id_size());
         inside.clear();
         for (int g = 0; g < state.id_size(); ++g) {
           if (std::hypot(state.x(g), state.y(g)) < cavity_r) {
@@ -260,6 +277,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
         }
         if (!inside.empty()) {
           dem.remove(inside);
+          grains_now -= inside.size();
           produced_total += inside.size();
           st.produced += inside.size();
           st.per_segment[k] += inside.size();
@@ -348,6 +366,20 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
                                     format_duration(static_cast<double>(total_cycles - done) / std::max(rate, 1e-9))));
       }
     }
+    } catch (const Interrupted& e) {
+      // A signal (SIGINT, SIGTERM): the summary keeps what this process
+      // holds, the stage cut short included, and nothing more is asked of
+      // the peers.
+      json j = stage_json(st);
+      j["cycles_run"] = cycle_now - stage_start;
+      j["ended_by"] = e.what();
+      summary["interrupted_stage"] = j;
+      publish(/*ask_dem=*/false);
+      record_totals();
+      spdlog::info("stage {} ({:.0f} kPa) interrupted after {} cycles: {} produced ({} in all)", s + 1, sigma / 1e3,
+                   cycle_now - stage_start, st.produced, produced_total);
+      throw;
+    }
     previous_sigma = sigma;
     st.mean_stress = status.mean_stress_pa();
     // Against the stress applied last (below sigma when a stop came during the ramp).
@@ -385,11 +417,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   progress.done();
 
   publish();
-  summary["cycles"] = done;
-  summary["steps"] = cycle_now;  // DEM cycles so far, preparation included (as biaxial and ucs)
-  summary["numerics"]["max_mach"] = max_mach;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  summary["wall_time_per_million_cycles_s"] = done > 0 ? wall / (static_cast<double>(done) / 1e6) : 0.0;
+  record_totals();
   if (!failure.empty()) throw RunError(failure);
 }
 

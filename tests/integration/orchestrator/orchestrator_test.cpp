@@ -197,6 +197,47 @@ TEST(Orchestrator, SigtermStopsTheRunAndTheServer) {
   EXPECT_FALSE(any_process_mentions((out / "lbm.sock").string()));
 }
 
+// A sand production run stopped by a signal keeps, as one that fails, the
+// stage it was cut short in (outside `stages`) and how far it got, and its
+// grain count still adds up.
+TEST(Orchestrator, SigtermKeepsTheSandProductionStageItCutShort) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "sp";
+  auto c = start(tmp.path(),
+                 "run " + quote((kSource / "cases/ci/sand_production_unbonded.yaml").string()) + " --out " +
+                     quote(out.string()) +
+                     " --set dem.particles.count=150 --set dem.specimen.outer_radius=0.018"
+                     " --set dem.specimen.cavity_diameter=0.006 --set 'schedule.confining_stress=[25e3]'"
+                     " --set schedule.cycles_per_stage=1000000",
+                 tmp.path() / "stdout.txt", tmp.path() / "stderr.txt");
+  // The first progress line comes after the first exchange of the stage.
+  for (int i = 0; i < 2400 && slurp(tmp.path() / "stdout.txt").find("sand production: stage") == std::string::npos;
+       ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  c.send_signal(SIGTERM);
+  const auto st = c.wait_for(std::chrono::seconds(30));
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 128 + SIGTERM) << st->describe() << slurp(tmp.path() / "stderr.txt");
+  EXPECT_EQ(slurp(tmp.path() / "stderr.txt"), "orchestrator: error: interrupted by SIGTERM\n");
+  const auto s = summary(out);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_TRUE(s["stages"].empty());
+  ASSERT_TRUE(s.contains("interrupted_stage")) << s.dump(2);
+  const auto& is = s["interrupted_stage"];
+  EXPECT_EQ(is["ended_by"], "interrupted by SIGTERM");
+  EXPECT_EQ(is["stress"].get<double>(), 25e3);
+  EXPECT_GT(is["cycles_run"].get<std::uint64_t>(), 0u);
+  EXPECT_LT(is["cycles_run"].get<std::uint64_t>(), 1000000u);
+  EXPECT_EQ(is["cycles_run"].get<std::uint64_t>(), s["cycles"].get<std::uint64_t>());
+  EXPECT_GT(s["steps"].get<std::uint64_t>(), s["cycles"].get<std::uint64_t>());
+  EXPECT_TRUE(s["numerics"].contains("max_mach"));
+  EXPECT_EQ(is["produced"].get<std::uint64_t>(), s["produced_total"].get<std::uint64_t>());
+  EXPECT_EQ(s["grains_remaining"].get<std::uint64_t>() + s["produced_total"].get<std::uint64_t>(),
+            s["specimen"]["grains_after_drilling"].get<std::uint64_t>());
+  EXPECT_FALSE(any_process_mentions((out / "lbm.sock").string()));
+}
+
 TEST(Orchestrator, SweepRunsEachCaseInItsOwnFolder) {
   TempDir tmp;
   const std::string cases = quote((kSource / "cases/poiseuille/bgk_h5mm.yaml").string()) + " " +
