@@ -349,8 +349,15 @@ void RingBoundary::detect(const RingGrains& g) {
   // would cross the gap at an ever higher speed and hit the assembly (with
   // bonds, hard enough to break them).
   const auto ns = static_cast<std::size_t>(sectors_);
-  std::vector<std::int64_t> best(ns, -1), best_loose(ns, -1);
-  std::vector<double> best_r(ns, -1), best_loose_r(ns, -1);
+  // Member buffers, reassigned: a steady run's re-detections do not allocate.
+  auto& best = best_;
+  auto& best_loose = best_loose_;
+  auto& best_r = best_r_;
+  auto& best_loose_r = best_loose_r_;
+  best.assign(ns, -1);
+  best_loose.assign(ns, -1);
+  best_r.assign(ns, -1);
+  best_loose_r.assign(ns, -1);
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = g.x[i] - centre_.x, dy = g.y[i] - centre_.y;
     const double r = std::hypot(dx, dy);
@@ -405,7 +412,11 @@ void RingBoundary::forces(const RingGrains& g, double stress, double depth, std:
 double RingBoundary::area(const World& world) const { return area(view(world, false)); }
 
 double RingBoundary::area(const RingGrains& g) const {
-  std::vector<Vec2> pts;
+  // The shoelace sum over the outer points as they come (no buffer: the
+  // status of every exchange asks for it), closed by the last-to-first term.
+  std::size_t count = 0;
+  Vec2 first, prev;
+  double a2 = 0;
   for (std::uint32_t gid : ids_) {
     const std::ptrdiff_t e = entry_of(g.id, gid);
     if (e < 0) continue;
@@ -413,11 +424,17 @@ double RingBoundary::area(const RingGrains& g) const {
     const Vec2 d{g.x[i] - centre_.x, g.y[i] - centre_.y};
     const double r = norm(d);
     if (!(r > 0)) continue;
-    pts.push_back(centre_ + ((r + g.half_size[i]) / r) * d);
+    const Vec2 p = centre_ + ((r + g.half_size[i]) / r) * d;
+    if (count == 0) {
+      first = p;
+    } else {
+      a2 += cross(prev - centre_, p - centre_);
+    }
+    prev = p;
+    ++count;
   }
-  if (pts.size() < 3) return 0;
-  double a2 = 0;
-  for (std::size_t k = 0; k < pts.size(); ++k) a2 += cross(pts[k] - centre_, pts[(k + 1) % pts.size()] - centre_);
+  if (count < 3) return 0;
+  a2 += cross(prev - centre_, first - centre_);
   return 0.5 * a2;
 }
 

@@ -195,6 +195,9 @@ class RingBoundary {
   int sectors_ = 0;
   bool prefer_touching_ = false;
   std::vector<std::uint32_t> ids_;
+  // detect()'s per-sector scratch.
+  std::vector<std::int64_t> best_, best_loose_;
+  std::vector<double> best_r_, best_loose_r_;
   std::vector<double> share_;
   mutable std::vector<double> reach_, half_size_;
   mutable std::vector<char> touching_;
