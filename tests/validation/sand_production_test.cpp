@@ -26,15 +26,18 @@
 // geometry, and seeds 1-4 of one build gave unbonded 2, 9, 25, 20 against
 // B2 4, 9, 3, 4. So each trend is an ordering of sums over the specimens of
 // seeds 1, 2 and 3 (the seeds were fixed before any was run), and the
-// arms differ enough at that size: measured, unbonded 39, 12 and 39 against
-// B2 7, 6 and 4 with the 12 mm cavity over 25 and 50 kPa (two of the
-// unbonded rings turn catastrophic at 50 kPa), and B1 6, 7 and 13 with
-// the 8 mm cavity against 25, 14 and 23 with the 12 mm one.
+// arms differ enough at that size. Measured with two builds whose contact
+// geometry differs in the last bits (before and after the incremental
+// rotation of the grains): unbonded 39, 12, 39 and 12, 39, 39 against B2 7,
+// 6, 4 and 7, 17, 5 with the 12 mm cavity over 25 and 50 kPa (two unbonded
+// rings in three turn catastrophic at 50 kPa); B1 6, 7, 13 and 10, 6, 19 with
+// the 8 mm cavity against 25, 14, 23 and 8, 41, 39 with the 12 mm one. One
+// specimen in six orders the other way; the sums do not.
 // A ring that produces much opens wide flow paths, and the lattice may then
 // pass Mach 0.3 before 10 % is produced (the run fails, recording the stage
 // it was in): in the cavity comparison such a run counts what it produced
 // until then (run_case.hpp, Allow::lattice_failure), in both comparisons. r_tensile < r_shear is
-// checked on every B1 8 mm ring (measured 12.4-15.0 mm against 21.9-22.1 mm).
+// checked on every B1 8 mm ring (measured 9.7-17.6 mm against 21.9-22.7 mm).
 //
 // The two DEM backends on one case (cases/ci/sand_production_unbonded.yaml:
 // the same ring with discs and no bonds; the liggghts run changes only

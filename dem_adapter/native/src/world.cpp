@@ -79,6 +79,11 @@ struct World::Impl {
   // Grain arrays (structure of arrays, ascending id).
   std::vector<std::uint32_t> id;
   std::vector<double> x, y, angle, vx, vy, omega, mass, inertia, bound;
+  // cos and sin of the orientation: exact from `angle` when a pose is set,
+  // then turned step by step (integrate_one). All geometry uses these, so
+  // vertices and bond anchors agree; `angle` is the accumulated angle for
+  // output.
+  std::vector<double> rot_c, rot_s;
   std::vector<double> fx_ext, fy_ext, t_ext, fx_c, fy_c, t_c;
   std::vector<char> driven;
   std::vector<Shape> shapes;
@@ -163,10 +168,36 @@ struct World::Impl {
     return {wv.data() + vert_offset[i], shapes[i].vertices().size()};
   }
 
+  void set_rotation(std::size_t i) {
+    rot_c[i] = std::cos(angle[i]);
+    rot_s[i] = std::sin(angle[i]);
+  }
+
+  // Turns the orientation (rot_c, rot_s) by d (rad); `angle` is turned by
+  // the caller. A step turns a grain by far less than 1e-3 rad, where the
+  // series below are exact to roundoff (the first terms left out are
+  // d^6/720 and d^7/5040) and cheaper than the sine and cosine of the angle;
+  // one Newton step keeps c^2 + s^2 at 1, so that roundoff does not grow or
+  // shrink the grains over millions of steps.
+  void turn(std::size_t i, double d) {
+    if (!(std::abs(d) < 1e-3)) {
+      set_rotation(i);
+      return;
+    }
+    const double d2 = d * d;
+    const double cd = 1 - d2 * (0.5 - d2 * (1.0 / 24));
+    const double sd = d * (1 - d2 * (1.0 / 6 - d2 * (1.0 / 120)));
+    const double c = rot_c[i] * cd - rot_s[i] * sd;
+    const double sn = rot_s[i] * cd + rot_c[i] * sd;
+    const double f = 1.5 - 0.5 * (c * c + sn * sn);
+    rot_c[i] = c * f;
+    rot_s[i] = sn * f;
+  }
+
   void update_vertices(std::size_t i) {
     const auto bv = shapes[i].vertices();
     if (bv.empty()) return;
-    const double c = std::cos(angle[i]), s = std::sin(angle[i]);
+    const double c = rot_c[i], s = rot_s[i];
     const Vec2 o{x[i], y[i]};
     Vec2* out = wv.data() + vert_offset[i];
     // The rotated vertices and their bounding box (polygon_extent2) in one pass.
@@ -369,10 +400,10 @@ struct World::Impl {
   }
 
   Vec2 body_to_world(std::size_t i, Vec2 p) const {
-    return Vec2{x[i], y[i]} + rotate(p, std::cos(angle[i]), std::sin(angle[i]));
+    return Vec2{x[i], y[i]} + rotate(p, rot_c[i], rot_s[i]);
   }
   Vec2 world_to_body(std::size_t i, Vec2 p) const {
-    return rotate(p - Vec2{x[i], y[i]}, std::cos(angle[i]), -std::sin(angle[i]));
+    return rotate(p - Vec2{x[i], y[i]}, rot_c[i], -rot_s[i]);
   }
 
   double effective_mass(std::size_t a, std::size_t b) const {
@@ -497,7 +528,9 @@ struct World::Impl {
   void build_candidates() {
     reused_candidates = same_candidates;
     if (same_candidates) {
-      cand_prev.swap(next_prev);
+      // Copied, not swapped: each vector keeps the capacity it grew to, so
+      // that steady steps allocate nothing.
+      cand_prev.assign(next_prev.begin(), next_prev.end());
       return;
     }
     cand.clear();
@@ -747,6 +780,7 @@ struct World::Impl {
     x[i] += vx[i] * dt;
     y[i] += vy[i] * dt;
     angle[i] += omega[i] * dt;
+    turn(i, omega[i] * dt);
     update_vertices(i);
   }
 
@@ -822,6 +856,8 @@ struct World::Impl {
     erase(x);
     erase(y);
     erase(angle);
+    erase(rot_c);
+    erase(rot_s);
     erase(vx);
     erase(vy);
     erase(omega);
@@ -891,6 +927,9 @@ std::uint32_t World::add_grain(const Shape& shape, const Pose& pose, Vec2 veloci
   m.x.push_back(pose.x);
   m.y.push_back(pose.y);
   m.angle.push_back(pose.angle);
+  m.rot_c.push_back(0.0);
+  m.rot_s.push_back(0.0);
+  m.set_rotation(m.x.size() - 1);
   m.vx.push_back(velocity.x);
   m.vy.push_back(velocity.y);
   m.omega.push_back(omega);
@@ -940,6 +979,7 @@ void World::set_pose(std::uint32_t gid, const Pose& pose) {
   impl_->x[i] = pose.x;
   impl_->y[i] = pose.y;
   impl_->angle[i] = pose.angle;
+  impl_->set_rotation(i);
   impl_->update_vertices(i);
   impl_->dirty = true;
 }

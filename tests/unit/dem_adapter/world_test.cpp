@@ -178,6 +178,44 @@ TEST(World, FreeFallFollowsCentralDifference) {
   EXPECT_EQ(w.cycle(), static_cast<std::uint64_t>(n));
 }
 
+// The orientation is turned step by step (a rotation by each step's angle,
+// not the sine and cosine of the total): after 2 million steps of a spinning
+// octagon, 100 turns, its vertices are where the exact angle puts them and
+// its size is kept. Tolerances: the accumulated `angle` itself carries the
+// roundoff of 2e6 additions to a number near 600 (at most 2e6 x 5.7e-14 =
+// 1.1e-7 rad); the vertices, 1.78 mm from the centre, 5e-12 m (twice the
+// worst case of 2e6 rotations each off by 3 ulp; a rotation by the wrong
+// angle per step, or vertices from the roundoff-laden `angle`, are 1e-11 m
+// or more off).
+TEST(World, SpinningGrainKeepsItsShapeAndFollowsItsAngle) {
+  WorldParams p;
+  p.material.local_damping = 0;
+  World w(p);
+  const Shape s = Shape::regular_polygon(8, 3.56e-3);
+  const double omega = 2 * kPi * 100 / 2.0;  // 100 turns in 2 s
+  w.add_grain(s, {0.01, -0.02, 0.3}, {0, 0}, omega);
+  const double dt = 1e-6;
+  const int n = 2000000;
+  for (int k = 0; k < n; ++k) w.step(dt);
+  const long double exact = 0.3L + static_cast<long double>(omega * dt) * n;
+  EXPECT_NEAR(w.angle()[0], static_cast<double>(exact), 1.1e-7);
+  const double c = static_cast<double>(std::cos(exact)), sn = static_cast<double>(std::sin(exact));
+  const auto bv = s.vertices();
+  const auto wv = w.world_vertices(0);
+  ASSERT_EQ(bv.size(), wv.size());
+  double worst = 0, worst_radius = 0;
+  for (std::size_t k = 0; k < bv.size(); ++k) {
+    const Vec2 expect{0.01 + c * bv[k].x - sn * bv[k].y, -0.02 + sn * bv[k].x + c * bv[k].y};
+    worst = std::max(worst, std::hypot(wv[k].x - expect.x, wv[k].y - expect.y));
+    worst_radius = std::max(worst_radius, std::abs(std::hypot(wv[k].x - 0.01, wv[k].y + 0.02) - norm(bv[k])));
+  }
+  EXPECT_LT(worst, 5e-12);
+  EXPECT_LT(worst_radius, 5e-12);
+  std::cout << "[ measured ] after " << n << " steps: angle off by " << w.angle()[0] - static_cast<double>(exact)
+            << " rad, vertices within " << worst << " m of the exact angle's, radius within " << worst_radius
+            << " m\n";
+}
+
 TEST(World, LocalDampingReducesTheDrivingForce) {
   WorldParams p;
   p.material.local_damping = 0.3;
