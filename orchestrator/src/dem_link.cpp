@@ -13,6 +13,7 @@ PeerLinkOptions DemLink::peer_options(const DemLinkOptions& o) {
   p.request_timeout = o.request_timeout;
   p.start_timeout = o.start_timeout;
   p.shutdown_grace = o.shutdown_grace;
+  p.takes_turns = o.takes_turns;
   return p;
 }
 

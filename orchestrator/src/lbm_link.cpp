@@ -54,6 +54,7 @@ LbmLink::LbmLink(const LbmLinkOptions& options) {
   p.request_timeout = options.request_timeout;
   p.start_timeout = options.start_timeout;
   p.shutdown_grace = options.shutdown_grace;
+  p.takes_turns = options.takes_turns;
   link_ = std::make_unique<PeerLink>(kPeerName, v1::ROLE_LBM_SERVER, "lbm.sock", p);
 }
 

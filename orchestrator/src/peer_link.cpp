@@ -44,11 +44,12 @@ PeerLink::PeerLink(std::string name, v1::Role role, const std::string& socket_fi
     so.args.push_back("--bind");
     so.args.push_back(endpoint_);
     so.output_path = log_path_;
-    // The two servers take turns: each waits while the other computes. OpenMP
-    // threads that spin while waiting would take the cores from the other
-    // process (measured roughly: 241 against 272 cycles per second over the
-    // first 10,000-20,000 cycles of the study's B1H20 with two threads each).
-    so.env_defaults = {{"OMP_WAIT_POLICY", "passive"}};
+    // Two servers of a coupled run take turns: each waits while the other
+    // computes. OpenMP threads that spin while waiting would take the cores
+    // from the other process (measured roughly: 241 against 272 cycles per
+    // second over the first 10,000-20,000 cycles of the study's B1H20 with
+    // two threads each). A server alone keeps OpenMP's default.
+    if (options_.takes_turns) so.env_defaults = {{"OMP_WAIT_POLICY", "passive"}};
     try {
       child_ = ChildProcess::spawn(so);
     } catch (const std::exception& e) {

@@ -193,9 +193,13 @@ int run_command(const RunOptions& o) {
   };
   if (is_coupled(c.kind)) {
     return guarded([&] {
-      LbmLink lbm(lbm_options());
+      LbmLinkOptions lo = lbm_options();
+      lo.takes_turns = true;
+      LbmLink lbm(lo);
       server_version = announce(lbm);
-      DemLink dem(dem_options());
+      DemLinkOptions dlo = dem_options();
+      dlo.takes_turns = true;
+      DemLink dem(dlo);
       dem_version = announce(dem);
       check_backend(dem, dem_version);
       try {

@@ -31,6 +31,7 @@ struct DemLinkOptions {
   std::chrono::milliseconds prepare_timeout{1800000};  // compaction of a large specimen
   std::chrono::milliseconds start_timeout{15000};
   std::chrono::milliseconds shutdown_grace{5000};
+  bool takes_turns = false;  // PeerLinkOptions::takes_turns
 };
 
 class DemLink {

@@ -40,6 +40,7 @@ struct LbmLinkOptions {
   std::chrono::milliseconds request_timeout{60000};
   std::chrono::milliseconds start_timeout{15000};  // to answer the first Hello
   std::chrono::milliseconds shutdown_grace{5000};
+  bool takes_turns = false;  // PeerLinkOptions::takes_turns
 };
 
 class PeerLink;

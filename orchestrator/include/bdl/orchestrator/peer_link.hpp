@@ -24,6 +24,9 @@ struct PeerLinkOptions {
   std::chrono::milliseconds request_timeout{60000};
   std::chrono::milliseconds start_timeout{15000};  // to answer the first Hello
   std::chrono::milliseconds shutdown_grace{5000};
+  // The child takes turns with another server on the same cores (a coupled
+  // run): its OpenMP threads wait passively (OMP_WAIT_POLICY, unless set).
+  bool takes_turns = false;
 };
 
 class PeerLink {
