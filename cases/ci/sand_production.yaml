@@ -3,7 +3,8 @@
 # lattice of the study (0.2 mm), three stress levels of 20,000 cycles
 # each (the study: nine of 2,000,000) and half the study's pressure ramp in three
 # steps. Bonds of B1 strength (50 N); the trend tests override dem.bond,
-# dem.specimen.cavity_diameter and the schedule.
+# dem.specimen.cavity_diameter, the schedule and the seed (each trend is a
+# sum over the specimens of seeds 1, 2 and 3).
 name: ci_sand_production
 kind: sand_production
 seed: 42
