@@ -236,136 +236,138 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     // than driving a collapsing ring on (grains at metres per second).
     bool stop_now = false;
     try {
-    for (std::size_t k = 0; k < segments && !stop_now; ++k) {
-      const double dp = sch.pressure_ramp_pa[k];
-      lbm.set_pressure("outer", dp);
-      // Equal shares; the last segment takes what the division leaves.
-      const std::uint64_t share = per_stage / segments + (k + 1 == segments ? per_stage % segments : 0);
-      double segment_mass_mid = 0;
-      std::uint64_t segment_done = 0;  // cycles run in this segment (a stop sets `left` to 0, not this)
-      for (std::uint64_t left = share; left > 0 && !stop_now;) {
-        // Erosion is checked every kErodeEvery cycles (a grain left in the
-        // cavity longer would gather speed there); rows every output.every.
-        std::uint64_t chunk = std::min({every, left, kErodeEvery});
-        if (ramp_left > 0) {
-          chunk = std::min<std::uint64_t>(chunk, std::max<std::uint64_t>(1, ramp_total / 10));
-          chunk = std::min(chunk, ramp_left);
-          ramp_left -= chunk;  // the ramp's shape follows the requests; the rounding below is a few cycles
-          const double f = 1.0 - static_cast<double>(ramp_left) / static_cast<double>(ramp_total);
-          load.set_stress_pa(previous_sigma + f * (sigma - previous_sigma));
-        } else {
-          load.set_stress_pa(sigma);
-        }
-        status = dem.run_coupled(chunk, load, /*frozen=*/false, kMachLimit);
-        // What ran (whole exchanges of n_sub), not what was asked.
-        const std::uint64_t ran = status.cycle() - cycle_now;
-        cycle_now = status.cycle();
-        segment_done += ran;
-        left -= std::min(left, ran);
-        done += ran;
-        max_mach = std::max(max_mach, status.max_mach());
-        // Erosion: every grain whose centre is in the cavity is produced.
-        dem.state(state);
-        grains_now = static_cast<std::uint64_t>(state.id_size());
-        inside.clear();
-        for (int g = 0; g < state.id_size(); ++g) {
-          if (std::hypot(state.x(g), state.y(g)) < cavity_r) {
-            inside.push_back(state.id(g));
-            events.row_text({std::to_string(state.cycle()), "produced", std::to_string(state.id(g)),
-                             format_number(state.x(g)), format_number(state.y(g)), ""});
-          }
-        }
-        if (!inside.empty()) {
-          dem.remove(inside);
-          grains_now -= inside.size();
-          produced_total += inside.size();
-          st.produced += inside.size();
-          st.per_segment[k] += inside.size();
-        }
-        if (sch.stop_at_catastrophic && past_fraction()) {
-          stop_now = true;
-          left = 0;  // the row below is written, then the stage ends
-        }
-        for (int e = 0; e < status.event_cycle_size(); ++e) {
-          events.row_text({std::to_string(status.event_cycle(e)), "bond_broken", std::to_string(status.event_grain(e)),
-                           format_number(status.event_x(e)), format_number(status.event_y(e)),
-                           status.event_type(e) == v1::BOND_BREAK_TENSILE ? "tensile" : "shear"});
-        }
-        if (status.max_mach() > 0.1 && !mach_warned) {
-          spdlog::warn("the Mach number reached {:.3f} (above 0.1) at cycle {}: compressibility errors grow; "
-                       "lower the pressures or refine the lattice",
-                       status.max_mach(), status.cycle());
-          mach_warned = true;
-        }
-        // Past Mach 0.3 the run ends here. A ring that has already produced past
-        // the catastrophic fraction is catastrophic at this stage (recorded as
-        // such); otherwise the lattice has failed: the state is recorded and
-        // the run fails after it.
-        if (status.max_mach() > kMachLimit && !mach_stop && failure.empty()) {
-          if (past_fraction()) {
-            spdlog::warn("the Mach number reached {:.3f} at cycle {} with {} grains produced (past the catastrophic "
-                         "fraction): the stage ends here and so does the run",
-                         status.max_mach(), status.cycle(), produced_total);
-            mach_stop = true;
+      for (std::size_t k = 0; k < segments && !stop_now; ++k) {
+        const double dp = sch.pressure_ramp_pa[k];
+        lbm.set_pressure("outer", dp);
+        // Equal shares; the last segment takes what the division leaves.
+        const std::uint64_t share = per_stage / segments + (k + 1 == segments ? per_stage % segments : 0);
+        double segment_mass_mid = 0;
+        std::uint64_t segment_done = 0;  // cycles run in this segment (a stop sets `left` to 0, not this)
+        for (std::uint64_t left = share; left > 0 && !stop_now;) {
+          // Erosion is checked every kErodeEvery cycles (a grain left in the
+          // cavity longer would gather speed there); rows every output.every.
+          std::uint64_t chunk = std::min({every, left, kErodeEvery});
+          if (ramp_left > 0) {
+            chunk = std::min<std::uint64_t>(chunk, std::max<std::uint64_t>(1, ramp_total / 10));
+            chunk = std::min(chunk, ramp_left);
+            ramp_left -= chunk;  // the ramp's shape follows the requests; the rounding below is a few cycles
+            const double f = 1.0 - static_cast<double>(ramp_left) / static_cast<double>(ramp_total);
+            load.set_stress_pa(previous_sigma + f * (sigma - previous_sigma));
           } else {
-            failure = "the Mach number reached " + format_number(status.max_mach()) + " at cycle " +
-                      std::to_string(status.cycle()) + " (stage " + std::to_string(s + 1) + ", " +
-                      std::to_string(produced_total) + " grains produced): the lattice cannot carry this flow";
+            load.set_stress_pa(sigma);
           }
-          stop_now = true;
-          left = 0;
-        }
-        // Bond breaks are reported (above) at every check; a row only every output.every.
-        if (status.cycle() - last_row < every && left > 0) continue;
-        last_row = status.cycle();
-        TimeseriesRow row;
-        row.set("cycle", static_cast<double>(status.cycle()))
-            .set("time", status.time_s())
-            .set("confining_stress", load.stress_pa())
-            .set("pressure_difference", dp)
-            .set("produced", static_cast<double>(produced_total))
-            .set("mean_stress", status.mean_stress_pa())
-            .set("sxx", status.sxx_pa())
-            .set("syy", status.syy_pa())
-            .set("sxy", status.sxy_pa())
-            .set("bonds_intact", status.bonds_intact())
-            .set("bonds_broken_tensile", status.bonds_broken_tensile())
-            .set("bonds_broken_shear", status.bonds_broken_shear())
-            .set("max_mach", status.max_mach())
-            .set("kinetic_energy", status.kinetic_energy_j())
-            .set("fluid_mass", status.fluid_mass_kg());
-        // Drift over the second half of a constant-pressure segment, once the
-        // flow has settled after the pressure step.
-        if (segment_done >= share / 2) {
-          if (segment_mass_mid == 0) segment_mass_mid = status.fluid_mass_kg();
-          if (segment_mass_mid > 0) {
-            const double drift = std::fabs(status.fluid_mass_kg() - segment_mass_mid) / segment_mass_mid;
-            st.mass_drift = std::max(st.mass_drift.value_or(0.0), drift);
+          status = dem.run_coupled(chunk, load, /*frozen=*/false, kMachLimit);
+          // What ran (whole exchanges of n_sub), not what was asked.
+          const std::uint64_t ran = status.cycle() - cycle_now;
+          cycle_now = status.cycle();
+          segment_done += ran;
+          left -= std::min(left, ran);
+          done += ran;
+          max_mach = std::max(max_mach, status.max_mach());
+          // Erosion: every grain whose centre is in the cavity is produced.
+          dem.state(state);
+          grains_now = static_cast<std::uint64_t>(state.id_size());
+          inside.clear();
+          for (int g = 0; g < state.id_size(); ++g) {
+            if (std::hypot(state.x(g), state.y(g)) < cavity_r) {
+              inside.push_back(state.id(g));
+              events.row_text({std::to_string(state.cycle()), "produced", std::to_string(state.id(g)),
+                               format_number(state.x(g)), format_number(state.y(g)), ""});
+            }
           }
+          if (!inside.empty()) {
+            dem.remove(inside);
+            grains_now -= inside.size();
+            produced_total += inside.size();
+            st.produced += inside.size();
+            st.per_segment[k] += inside.size();
+          }
+          if (sch.stop_at_catastrophic && past_fraction()) {
+            stop_now = true;
+            left = 0;  // the row below is written, then the stage ends
+          }
+          for (int e = 0; e < status.event_cycle_size(); ++e) {
+            events.row_text({std::to_string(status.event_cycle(e)), "bond_broken",
+                             std::to_string(status.event_grain(e)), format_number(status.event_x(e)),
+                             format_number(status.event_y(e)),
+                             status.event_type(e) == v1::BOND_BREAK_TENSILE ? "tensile" : "shear"});
+          }
+          if (status.max_mach() > 0.1 && !mach_warned) {
+            spdlog::warn("the Mach number reached {:.3f} (above 0.1) at cycle {}: compressibility errors grow; "
+                         "lower the pressures or refine the lattice",
+                         status.max_mach(), status.cycle());
+            mach_warned = true;
+          }
+          // Past Mach 0.3 the run ends here. A ring that has already produced past
+          // the catastrophic fraction is catastrophic at this stage (recorded as
+          // such); otherwise the lattice has failed: the state is recorded and
+          // the run fails after it.
+          if (status.max_mach() > kMachLimit && !mach_stop && failure.empty()) {
+            if (past_fraction()) {
+              spdlog::warn("the Mach number reached {:.3f} at cycle {} with {} grains produced (past the catastrophic "
+                           "fraction): the stage ends here and so does the run",
+                           status.max_mach(), status.cycle(), produced_total);
+              mach_stop = true;
+            } else {
+              failure = "the Mach number reached " + format_number(status.max_mach()) + " at cycle " +
+                        std::to_string(status.cycle()) + " (stage " + std::to_string(s + 1) + ", " +
+                        std::to_string(produced_total) + " grains produced): the lattice cannot carry this flow";
+            }
+            stop_now = true;
+            left = 0;
+          }
+          // Bond breaks are reported (above) at every check; a row only every output.every.
+          if (status.cycle() - last_row < every && left > 0) continue;
+          last_row = status.cycle();
+          TimeseriesRow row;
+          row.set("cycle", static_cast<double>(status.cycle()))
+              .set("time", status.time_s())
+              .set("confining_stress", load.stress_pa())
+              .set("pressure_difference", dp)
+              .set("produced", static_cast<double>(produced_total))
+              .set("mean_stress", status.mean_stress_pa())
+              .set("sxx", status.sxx_pa())
+              .set("syy", status.syy_pa())
+              .set("sxy", status.sxy_pa())
+              .set("bonds_intact", status.bonds_intact())
+              .set("bonds_broken_tensile", status.bonds_broken_tensile())
+              .set("bonds_broken_shear", status.bonds_broken_shear())
+              .set("max_mach", status.max_mach())
+              .set("kinetic_energy", status.kinetic_energy_j())
+              .set("fluid_mass", status.fluid_mass_kg());
+          // Drift over the second half of a constant-pressure segment, once the
+          // flow has settled after the pressure step.
+          if (segment_done >= share / 2) {
+            if (segment_mass_mid == 0) segment_mass_mid = status.fluid_mass_kg();
+            if (segment_mass_mid > 0) {
+              const double drift = std::fabs(status.fluid_mass_kg() - segment_mass_mid) / segment_mass_mid;
+              st.mass_drift = std::max(st.mass_drift.value_or(0.0), drift);
+            }
+          }
+          if (status.bonds_broken_tensile() > 0) row.set("r_tensile", status.r_tensile_m());
+          if (status.bonds_broken_shear() > 0) row.set("r_shear", status.r_shear_m());
+          timeseries.row(row.values());
+          if (snapshot_every > 0 && (status.cycle() >= next_snapshot || !failure.empty())) {
+            lbm.field(field);
+            const std::string name = snapshot_name(status.cycle());
+            write_fluid_vti(folder.path("vtk/" + name), field);
+            pvd.add(status.time_s(), name);
+            next_snapshot = status.cycle() + snapshot_every;
+          }
+          if (particles.due(status.cycle()) || (!failure.empty() && snapshot_every > 0)) {
+            dem.state(snapshot, /*outlines=*/true);
+            particles.write(snapshot);
+          }
+          const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
+          progress.update(fmt::format("sand production: stage {}/{} ({:.0f} kPa), dp {:.0f} Pa, cycle {}/{}, "
+                                      "produced {}, {:.0f} cycles/s, {} left",
+                                      s + 1, sch.confining_stress_pa.size(), sigma / 1e3, dp, done, total_cycles,
+                                      produced_total, rate,
+                                      format_duration(static_cast<double>(total_cycles - done) /
+                                                      std::max(rate, 1e-9))));
         }
-        if (status.bonds_broken_tensile() > 0) row.set("r_tensile", status.r_tensile_m());
-        if (status.bonds_broken_shear() > 0) row.set("r_shear", status.r_shear_m());
-        timeseries.row(row.values());
-        if (snapshot_every > 0 && (status.cycle() >= next_snapshot || !failure.empty())) {
-          lbm.field(field);
-          const std::string name = snapshot_name(status.cycle());
-          write_fluid_vti(folder.path("vtk/" + name), field);
-          pvd.add(status.time_s(), name);
-          next_snapshot = status.cycle() + snapshot_every;
-        }
-        if (particles.due(status.cycle()) || (!failure.empty() && snapshot_every > 0)) {
-          dem.state(snapshot, /*outlines=*/true);
-          particles.write(snapshot);
-        }
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
-        progress.update(fmt::format("sand production: stage {}/{} ({:.0f} kPa), dp {:.0f} Pa, cycle {}/{}, "
-                                    "produced {}, {:.0f} cycles/s, {} left",
-                                    s + 1, sch.confining_stress_pa.size(), sigma / 1e3, dp, done, total_cycles,
-                                    produced_total, rate,
-                                    format_duration(static_cast<double>(total_cycles - done) / std::max(rate, 1e-9))));
       }
-    }
     } catch (const Interrupted& e) {
       // A signal (SIGINT, SIGTERM): the summary keeps what this process
       // holds, the stage cut short included, and nothing more is asked of

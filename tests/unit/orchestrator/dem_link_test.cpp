@@ -47,7 +47,7 @@ TEST(DemLink, AnEndpointThatNobodyServesTimesOutNamingDemAdapter) {
 // keeps OpenMP's default. The child here is a script that prints its
 // environment to the log and exits (before Hello, so the link fails).
 TEST(DemLink, AChildThatTakesTurnsWaitsPassivelyAndOneAloneKeepsTheDefault) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr) GTEST_SKIP() << "OMP_WAIT_POLICY is set here, and a user's setting wins";
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) GTEST_SKIP() << "OMP_WAIT_POLICY is set here; a user's setting wins";
   for (bool turns : {true, false}) {
     bdl::test::TempDir tmp("bdl-demlink");
     const auto script = tmp.path() / "print_env.sh";
