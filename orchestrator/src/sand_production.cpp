@@ -231,6 +231,27 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     st.stress = sigma;
     st.per_segment.assign(segments, 0);
     v1::DemStatus status;
+    // The stage's stress, zones and type from the last status the run holds.
+    const auto close_stage = [&] {
+      st.mean_stress = status.mean_stress_pa();
+      // Against the stress applied last (below sigma when a stop came during the ramp).
+      const double applied = load.stress_pa();
+      st.relaxation = applied > 0 ? (applied - st.mean_stress) / applied : 0.0;
+      st.r_tensile = status.r_tensile_m();
+      st.r_shear = status.r_shear_m();
+      st.type = sanding_type(st.per_segment);
+    };
+    // A stage cut short (the lattice failed, or a signal) is not one of the
+    // stages: a sweep reads those as completed levels.
+    const auto record_interrupted = [&](const std::string& ended_by) {
+      close_stage();
+      json j = stage_json(st);
+      j["cycles_run"] = cycle_now - stage_start;
+      j["ended_by"] = ended_by;
+      summary["interrupted_stage"] = j;
+      spdlog::info("stage {} ({:.0f} kPa) interrupted after {} cycles: {} produced ({} in all)", s + 1, sigma / 1e3,
+                   cycle_now - stage_start, st.produced, produced_total);
+    };
     // Production past produced_fraction makes this stage catastrophic at
     // once; with stop_at_catastrophic the run ends there, mid-stage, rather
     // than driving a collapsing ring on (grains at metres per second).
@@ -370,36 +391,18 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       }
     } catch (const Interrupted& e) {
       // A signal (SIGINT, SIGTERM): the summary keeps what this process
-      // holds, the stage cut short included, and nothing more is asked of
-      // the peers.
-      json j = stage_json(st);
-      j["cycles_run"] = cycle_now - stage_start;
-      j["ended_by"] = e.what();
-      summary["interrupted_stage"] = j;
+      // holds, and nothing more is asked of the peers.
+      record_interrupted(e.what());
       publish(/*ask_dem=*/false);
       record_totals();
-      spdlog::info("stage {} ({:.0f} kPa) interrupted after {} cycles: {} produced ({} in all)", s + 1, sigma / 1e3,
-                   cycle_now - stage_start, st.produced, produced_total);
       throw;
     }
     previous_sigma = sigma;
-    st.mean_stress = status.mean_stress_pa();
-    // Against the stress applied last (below sigma when a stop came during the ramp).
-    const double applied = load.stress_pa();
-    st.relaxation = applied > 0 ? (applied - st.mean_stress) / applied : 0.0;
-    st.r_tensile = status.r_tensile_m();
-    st.r_shear = status.r_shear_m();
-    st.type = sanding_type(st.per_segment);
     if (!failure.empty()) {
-      // Not one of the stages: a sweep reads those as completed levels.
-      json j = stage_json(st);
-      j["cycles_run"] = cycle_now - stage_start;
-      j["ended_by"] = failure;
-      summary["interrupted_stage"] = j;
-      spdlog::info("stage {} ({:.0f} kPa) interrupted after {} cycles: {} produced ({} in all)", s + 1, sigma / 1e3,
-                   cycle_now - stage_start, st.produced, produced_total);
+      record_interrupted(failure);
       break;
     }
+    close_stage();
     spdlog::info("stage {} ({:.0f} kPa): {} produced ({} in all), mean stress {:.4g} Pa (relaxation {:.3f}), {}",
                  s + 1, sigma / 1e3, st.produced, produced_total, st.mean_stress, st.relaxation, st.type);
     if (!initiation && st.produced > 0) initiation = sigma;
