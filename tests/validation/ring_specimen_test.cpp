@@ -9,12 +9,14 @@
 //    (unbalanced force ratio below 0.05);
 //  * a rectangle placed with aspect 2 (cases/biaxial) keeps its aspect
 //    within 10 %;
-//  * (disabled: they fail, see there) after bonding (500 N, and the B1
-//    model's 50 N) and drilling, holding 12.5 kPa on the ring boundary
-//    (boundary grains re-detected every 200 cycles, as the native backend
+//  * after bonding (500 N, and the B1 model's 50 N) and drilling, holding
+//    12.5 kPa on the ring boundary
+//    (boundary grains re-detected every 500 cycles, as the native backend
 //    does) puts no grain centre in the cavity, and the kinetic energy falls
 //    by three orders of magnitude from its peak in the first 1000 cycles
-//    after drilling to the end of the hold.
+//    after drilling to the end of the hold. With DESIGN.md's contact bonds
+//    and unbalanced loads both fail (disabled, see there); with the beam
+//    bonds and balanced loads (extensions) both pass.
 //
 // Why the reduced size is representative: 500 grains instead of 2000, with
 // the cavity scaled with the ring (10 mm across for an outer radius of about
@@ -46,7 +48,7 @@ constexpr std::size_t kGrains = 500;
 constexpr double kStress = 12.5e3;         // Pa, the study's compaction and drilling stress
 constexpr double kCavityRadius = 5e-3;     // m, 20 mm scaled with the ring (see above)
 constexpr std::uint64_t kHold = 50000;     // cycles
-constexpr std::uint64_t kReloadEvery = 200;
+constexpr std::uint64_t kReloadEvery = 500;  // dem_adapter native backend's
 constexpr double kMeanDiameter = 0.5 * (2.14e-3 + 3.56e-3);
 
 WorldParams table2() {
@@ -79,13 +81,21 @@ struct Hold {
   std::size_t inside_end = 0;
 };
 
+// How the hold is set up: DESIGN.md's bonds and ring loads, or the beam
+// bonds and the balanced loads (dem_adapter/README.md).
+struct HoldModel {
+  BondModel bonds = BondModel::contact;
+  bool balanced = false;
+};
+
 // Compacts, bonds, drills and holds a ring; reports the hold.
-Hold prepare_and_hold(double bond_strength, CompactionResult& compacted) {
+Hold prepare_and_hold(double bond_strength, CompactionResult& compacted, HoldModel model = {}) {
   World w(table2());
   add_grains(w, place_in_disc(placement(), {0, 0}));
   RingBoundary boundary({0, 0}, kMeanDiameter);
+  boundary.set_balanced(model.balanced);
   compacted = compact_ring(w, boundary, compaction());
-  EXPECT_GT(w.bond_all_contacts({bond_strength, bond_strength}), kGrains);
+  EXPECT_GT(w.bond_all_contacts({bond_strength, bond_strength, model.bonds}), kGrains);
   const auto drilled = remove_inside(w, {0, 0}, kCavityRadius);
   EXPECT_GT(drilled.size(), 5u);
   const double dt = w.stable_time_step(0.2);
@@ -103,7 +113,9 @@ Hold prepare_and_hold(double bond_strength, CompactionResult& compacted) {
   h.ke_end = w.kinetic_energy();
   for (std::size_t i = 0; i < w.size(); ++i)
     if (std::hypot(w.x()[i], w.y()[i]) < kCavityRadius) ++h.inside_end;
-  std::cout << "[ measured ] ring " << kGrains << ", bonds " << bond_strength << " N: void ratio "
+  std::cout << "[ measured ] ring " << kGrains << ", " << (model.bonds == BondModel::beam ? "beam" : "contact")
+            << " bonds of " << bond_strength << " N, " << (model.balanced ? "balanced" : "unbalanced")
+            << " loads: void ratio "
             << compacted.void_ratio << " (stage 1 " << compacted.compaction_void_ratio << " in "
             << compacted.compaction_cycles << " cycles, " << compacted.cycles << " in all), radius "
             << compacted.radius << " m; hold " << kHold << " cycles: KE peak " << h.ke_peak << " J, end " << h.ke_end
@@ -134,9 +146,12 @@ TEST(RingSpecimen, ReachesTheStudysVoidRatio) {
   EXPECT_TRUE(boundary.prefer_touching());
 }
 
-// Disabled: both fail. Measured here: 500 N, 2 grains in the cavity at the
-// end (closest centre 4.92 mm), 2 bonds broken, kinetic energy decay 29;
-// 50 N, closest centre 1.6 mm, 148 bonds broken, decay 14. The 2000-grain
+// Disabled: both fail with DESIGN.md's contact bonds and unbalanced ring
+// loads (they pass with the beam bonds and balanced loads, below). Measured
+// here (2026-12-12): 500 N, one grain in the cavity at the end (closest
+// centre 4.36 mm), 1 bond broken, kinetic energy decay 35; 50 N, closest
+// centre 4.0 mm, 28 bonds broken, decay 42. Earlier builds: 2 grains in and
+// decay 29; closest 1.6 mm, 148 broken, decay 14. The 2000-grain
 // ring of the acceptance (20 mm cavity, 100 000 cycles): 7 grains in with
 // either strength, decay 4.5 (500 N, no bond broken) and 9.5 (50 N, 42
 // broken). Why: an assembly at rest under the boundary load does not stay
@@ -164,6 +179,34 @@ TEST(RingSpecimen, DISABLED_Bond500HoldKeepsTheCavityClearAndComesToRest) {
 TEST(RingSpecimen, DISABLED_Bond50HoldKeepsTheCavityClearAndComesToRest) {
   CompactionResult r;
   const Hold h = prepare_and_hold(50, r);
+  expect_compacted(r);
+  EXPECT_GE(h.r_min, kCavityRadius);
+  EXPECT_EQ(h.inside_end, 0u);
+  EXPECT_GE(h.ke_peak / h.ke_end, 1e3);
+}
+
+// The same holds with the beam bonds and the balanced ring loads (both
+// extensions, dem_adapter/README.md): the bonded skeleton is then a network
+// of springs that takes no energy from the load, and the ring is not rocked
+// about the centre. Measured here: decay 2.2e4 (500 N) and 7.0e4 (50 N, 6
+// bonds broken), closest centre 5.09 mm. On the 2000-grain ring of the
+// acceptance (20 mm cavity, 100 000 cycles, bench/ring_load_study) the
+// skeleton comes to rest as well, but one grain without a bond enters the
+// cavity in the first 10 000 cycles, and another, free of any contact at the
+// face, drifts towards it at 2.8 mm/s and holds the kinetic energy at
+// 9.5e-8 J (from 3.1e-5 J: a decay of 330); see dem_adapter/README.md.
+TEST(RingSpecimen, BeamBond500HoldWithBalancedLoadsKeepsTheCavityClearAndComesToRest) {
+  CompactionResult r;
+  const Hold h = prepare_and_hold(500, r, {BondModel::beam, true});
+  expect_compacted(r);
+  EXPECT_GE(h.r_min, kCavityRadius);
+  EXPECT_EQ(h.inside_end, 0u);
+  EXPECT_GE(h.ke_peak / h.ke_end, 1e3);
+}
+
+TEST(RingSpecimen, BeamBond50HoldWithBalancedLoadsKeepsTheCavityClearAndComesToRest) {
+  CompactionResult r;
+  const Hold h = prepare_and_hold(50, r, {BondModel::beam, true});
   expect_compacted(r);
   EXPECT_GE(h.r_min, kCavityRadius);
   EXPECT_EQ(h.inside_end, 0u);

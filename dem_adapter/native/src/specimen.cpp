@@ -396,6 +396,8 @@ void RingBoundary::forces(const RingGrains& g, double stress, double depth, std:
                           std::span<double> fy) const {
   std::fill(fx.begin(), fx.end(), 0.0);
   std::fill(fy.begin(), fy.end(), 0.0);
+  double sum_x = 0, sum_y = 0;
+  std::size_t loaded = 0;
   for (std::size_t k = 0; k < ids_.size(); ++k) {
     const std::ptrdiff_t e = entry_of(g.id, ids_[k]);
     if (e < 0) continue;
@@ -406,6 +408,21 @@ void RingBoundary::forces(const RingGrains& g, double stress, double depth, std:
     const double f = stress * share_[k] * depth;
     fx[i] = -f * d.x / r;
     fy[i] = -f * d.y / r;
+    sum_x += fx[i];
+    sum_y += fy[i];
+    ++loaded;
+  }
+  // Balanced (see the header): each loaded grain gives back an equal part
+  // of the resultant.
+  if (!balanced_ || loaded == 0) return;
+  const double bx = sum_x / static_cast<double>(loaded), by = sum_y / static_cast<double>(loaded);
+  for (std::size_t k = 0; k < ids_.size(); ++k) {
+    const std::ptrdiff_t e = entry_of(g.id, ids_[k]);
+    if (e < 0) continue;
+    const auto i = static_cast<std::size_t>(e);
+    if (fx[i] == 0 && fy[i] == 0) continue;
+    fx[i] -= bx;
+    fy[i] -= by;
   }
 }
 
@@ -454,11 +471,17 @@ CompactionResult compact_ring(World& world, RingBoundary& boundary, const Compac
     boundary.detect(world);
     boundary.apply(world, p.stress);
   };
+  // The compaction loads unbalanced: their resultant holds the loose
+  // assembly about the centre, where the cavity will be drilled. The
+  // caller's choice applies once it is compacted.
+  const bool balanced = boundary.balanced();
+  boundary.set_balanced(false);
   reload();
   boundary.set_prefer_touching(false);
   CompactionResult r = run_compaction(world, p, reload, [&] { return ring_void_ratio(world, boundary); });
   // The assembly is at rest and dense: from now on a loose grain outside it is left unloaded.
   boundary.set_prefer_touching(true);
+  boundary.set_balanced(balanced);
   reload();
   r.void_ratio = ring_void_ratio(world, boundary);
   r.within_tolerance = std::abs(r.void_ratio - p.target_void_ratio) <= p.tolerance;

@@ -53,6 +53,12 @@ struct History {
   Vec2 normal;                   // last normal
   bool bonded = false;
   Vec2 anchor_a, anchor_b;       // body frames
+  // BondModel::beam: the normal at bonding in each body frame, and the bond's
+  // width (the contact's chord at bonding; 0 for a disc, which has no
+  // bending stiffness then).
+  bool beam = false;
+  Vec2 normal_a, normal_b;
+  double width = 0;  // m
   double tensile_strength = 0, shear_strength = 0;
 };
 
@@ -425,8 +431,12 @@ struct World::Impl {
     // A pair that touched in the last step nearly always still does: straight
     // to the clipping.
     std::uint8_t* w = cand_pair[k] >= 0 ? &witness[static_cast<std::size_t>(cand_pair[k])] : nullptr;
-    const ContactGeometry g = pair_geometry(a, b, s, prev == nullptr, w);
-    if (!g.touching && !bonded) return;
+    const bool beam = bonded && prev->beam;
+    ContactGeometry g;
+    if (!beam) {
+      g = pair_geometry(a, b, s, prev == nullptr, w);
+      if (!g.touching && !bonded) return;
+    }
 
     const MaterialParams& m = params.material;
     History h = prev != nullptr ? *prev : History{};
@@ -436,7 +446,23 @@ struct World::Impl {
 
     Vec2 n, p;
     double un;
-    if (g.touching) {
+    double bend_moment = 0;  // N m, on a (minus it on b)
+    if (beam) {
+      // The normal as each grain carries it; their bisector is the bond's,
+      // the angle between them the grains' relative turn since bonding.
+      const Vec2 na = rotate(h.normal_a, rot_c[a], rot_s[a]), nb = rotate(h.normal_b, rot_c[b], rot_s[b]);
+      n = unit(na + nb);
+      const Vec2 pa = body_to_world(a, h.anchor_a), pb = body_to_world(b, h.anchor_b);
+      p = 0.5 * (pa + pb);
+      un = -dot(pb - pa, n);
+      // Below 0.1 rad, s + s^3 / 6 of the turn's sine s is its angle to 1e-5
+      // relative (and much cheaper than atan2, which has slow paths in libm).
+      const double sin_turn = cross(na, nb), cos_turn = dot(na, nb);
+      const double turn = std::abs(sin_turn) < 0.1 && cos_turn > 0
+                              ? sin_turn * (1 + sin_turn * sin_turn / 6)
+                              : std::atan2(sin_turn, cos_turn);
+      bend_moment = m.normal_stiffness * h.width * h.width / 12 * turn;
+    } else if (g.touching) {
       n = g.normal;
       p = g.point;
       un = g.overlap;
@@ -449,12 +475,19 @@ struct World::Impl {
       p = 0.5 * (pa + pb);
       un = std::min(0.0, -dot(pb - pa, n));
     }
-    const Vec2 t = perp(n);
-    const Vec2 ra = p - ca, rb = p - cb;
-    const Vec2 va{vx[a] - omega[a] * ra.y, vy[a] + omega[a] * ra.x};
-    const Vec2 vb{vx[b] - omega[b] * rb.y, vy[b] + omega[b] * rb.x};
-    const Vec2 vrel = vb - va;
-    const double vn = dot(vrel, n), vt = dot(vrel, t);
+    Vec2 t, ra, rb;
+    double vn = 0, vt = 0;
+    const auto kinematics = [&] {
+      t = perp(n);
+      ra = p - ca;
+      rb = p - cb;
+      const Vec2 va{vx[a] - omega[a] * ra.y, vy[a] + omega[a] * ra.x};
+      const Vec2 vb{vx[b] - omega[b] * rb.y, vy[b] + omega[b] * rb.x};
+      const Vec2 vrel = vb - va;
+      vn = dot(vrel, n);
+      vt = dot(vrel, t);
+    };
+    kinematics();
 
     const double meff = effective_mass(a, b);
     // Without dashpots (the default) the square roots are skipped: 2 * 0 *
@@ -476,6 +509,16 @@ struct World::Impl {
         still_bonded = false;
         res.broke = true;
         res.type = BreakType::shear;
+      }
+    }
+    if (res.broke && beam) {
+      // From the break on, an ordinary contact: the shapes' geometry.
+      g = pair_geometry(a, b, s, true, w);
+      if (g.touching) {
+        n = g.normal;
+        p = g.point;
+        kinematics();
+        fs = h.fs - m.shear_stiffness * vt * dt;
       }
     }
     if (!still_bonded && !g.touching) {
@@ -507,6 +550,10 @@ struct World::Impl {
     res.force = f;
     res.torque_b = cross(rb, f);
     res.torque_a = -cross(ra, f);
+    if (still_bonded && beam) {
+      res.torque_a += bend_moment;
+      res.torque_b -= bend_moment;
+    }
     Contact& c = res.rec;
     c.a = id[a];
     c.b = id[b];
@@ -824,6 +871,10 @@ struct World::Impl {
         h.normal = g.normal;
         h.anchor_a = world_to_body(pr.first, g.point + (0.5 * g.overlap) * g.normal);
         h.anchor_b = world_to_body(pr.second, g.point - (0.5 * g.overlap) * g.normal);
+        h.normal_a = rotate(g.normal, rot_c[pr.first], -rot_s[pr.first]);
+        h.normal_b = rotate(g.normal, rot_c[pr.second], -rot_s[pr.second]);
+        h.beam = bp.model == BondModel::beam;
+        h.width = std::min(shapes[pr.first].equivalent_diameter(), shapes[pr.second].equivalent_diameter());
         h.tensile_strength = bp.tensile_strength;
         h.shear_strength = bp.shear_strength;
         c.a = id[pr.first];

@@ -12,12 +12,19 @@
 // Shear: one bonded octagon driven along the common face: the shear force is
 // k_s v dt per step, so the bond breaks at the first step where that sum
 // exceeds the shear strength; the contact then slides at friction * F_n.
+//
+// Both hold for either bond model (BondModel::contact and ::beam): along the
+// line of centres and along the face the two agree. The beam's own tests
+// follow: its bending moment, k_n w^2 / 12 times the relative turn (w the
+// smaller grain's equivalent diameter), and a free bonded pair without
+// damping that keeps its energy (springs, bending and motion).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <numbers>
+#include <vector>
 
 #include "bdl/dem/world.hpp"
 
@@ -49,8 +56,10 @@ Pair bonded_pair(double pen, const BondParams& bond) {
   return out;
 }
 
-TEST(Bond, BreaksInTensionAtTheStrengthAndNeverCarriesTensionAgain) {
-  const BondParams bond{50, 50};
+class EachBondModel : public ::testing::TestWithParam<BondModel> {};
+
+TEST_P(EachBondModel, BreaksInTensionAtTheStrengthAndNeverCarriesTensionAgain) {
+  const BondParams bond{50, 50, GetParam()};
   Pair pr = bonded_pair(1e-7, bond);
   World& w = pr.w;
   const double kn = w.params().material.normal_stiffness;
@@ -115,8 +124,8 @@ TEST(Bond, BreaksInTensionAtTheStrengthAndNeverCarriesTensionAgain) {
   EXPECT_EQ(w.events().size(), 1u);
 }
 
-TEST(Bond, BreaksInShearAtTheStrengthThenSlides) {
-  const BondParams bond{50, 40};
+TEST_P(EachBondModel, BreaksInShearAtTheStrengthThenSlides) {
+  const BondParams bond{50, 40, GetParam()};
   Pair pr = bonded_pair(1e-7, bond);
   World& w = pr.w;
   const double ks = w.params().material.shear_stiffness;
@@ -155,8 +164,8 @@ TEST(Bond, BreaksInShearAtTheStrengthThenSlides) {
   EXPECT_EQ(w.bonds_broken(BreakType::shear), 1u);
 }
 
-TEST(Bond, HoldsBelowTheStrength) {
-  const BondParams bond{50, 50};
+TEST_P(EachBondModel, HoldsBelowTheStrength) {
+  const BondParams bond{50, 50, GetParam()};
   Pair pr = bonded_pair(1e-7, bond);
   World& w = pr.w;
   const double kn = w.params().material.normal_stiffness;
@@ -174,6 +183,87 @@ TEST(Bond, HoldsBelowTheStrength) {
   EXPECT_NEAR(w.contacts()[0].normal_force, kn * w.contacts()[0].overlap, 1e-9);
   EXPECT_LT(w.contacts()[0].normal_force, -30);
   EXPECT_TRUE(w.events().empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(Bond, EachBondModel, ::testing::Values(BondModel::contact, BondModel::beam),
+                         [](const auto& p) { return p.param == BondModel::beam ? "beam" : "contact"; });
+
+// The beam's moment: grain 1 turned by `turn` about its centroid; both
+// driven, so one step's forces are those of this pose. Its torque is the
+// moment of the bond's force about its centroid less k_n w^2 / 12 * turn.
+TEST(BeamBond, BendsWithTheStiffnessOfItsWidth) {
+  for (double turn : {1e-4, -3e-4, 2e-3}) {
+    Pair pr = bonded_pair(1e-7, {1e9, 1e9, BondModel::beam});
+    World& w = pr.w;
+    const double kn = w.params().material.normal_stiffness;
+    const double width = w.shape(0).equivalent_diameter();
+    w.set_pose(1, {w.x()[1], w.y()[1], kPi / 8 + turn});
+    w.step(pr.dt);
+    ASSERT_EQ(w.contacts().size(), 1u);
+    const Contact& c = w.contacts()[0];
+    ASSERT_TRUE(c.bonded);
+    const Vec2 f = c.normal_force * c.normal + c.shear_force * perp(c.normal);
+    const Vec2 ra = c.point - Vec2{w.x()[0], w.y()[0]}, rb = c.point - Vec2{w.x()[1], w.y()[1]};
+    const double bend = kn * width * width / 12 * turn;
+    std::cout << "[ measured ] turn " << turn << " rad: torque on the turned grain " << w.torque_contact()[1]
+              << " N m, bending " << -bend << " N m, force's moment " << cross(rb, f) << " N m\n";
+    EXPECT_NEAR(w.torque_contact()[1], cross(rb, f) - bend, 1e-9 * std::abs(bend));
+    EXPECT_NEAR(w.torque_contact()[0], -cross(ra, f) + bend, 1e-9 * std::abs(bend));
+    // The bending dominates: the force's moment is second order here.
+    EXPECT_LT(std::abs(cross(rb, f)), 0.05 * std::abs(bend));
+  }
+}
+
+// Energy of a free bonded pair, no damping: kinetic (translation, rotation)
+// plus the springs' k_n u^2 / 2 + F_s^2 / (2 k_s) plus the bending's
+// k_b turn^2 / 2. The central-difference velocities are at half steps, so
+// the kinetic energy at a pose is the mean of the two half steps around it.
+// E so counted oscillates (measured: by 6 %; the shear spring is incremental
+// in a turning frame, so it is not exactly this potential) about a constant,
+// and must not drift: the largest value after the first tenth of the run
+// within 0.1 % of the largest in it, the smallest likewise.
+TEST(BeamBond, AFreePairWithoutDampingKeepsItsEnergy) {
+  WorldParams p;
+  p.material.local_damping = 0;
+  World w(p);
+  const double h = 0.5 * kD * std::cos(kPi / 8);
+  w.add_grain(Shape::regular_polygon(8, kD), {0, 0, kPi / 8});
+  w.add_grain(Shape::regular_polygon(8, 0.8 * kD), {h + 0.8 * h - 2e-7, 0.2e-3, kPi / 8});
+  w.step(1e-12);
+  ASSERT_EQ(w.bond_all_contacts({1e9, 1e9, BondModel::beam}), 1u);
+  w.set_velocity(0, {0.01, 0.004}, 3.0);
+  w.set_velocity(1, {-0.01, -0.002}, -2.0);
+  const double kn = w.params().material.normal_stiffness, ks = w.params().material.shear_stiffness;
+  const double kb = kn * std::pow(w.shape(1).equivalent_diameter(), 2) / 12;
+  const double dt = w.stable_time_step(0.2);
+  const auto potential = [&] {
+    const Contact& c = w.contacts()[0];
+    const double turn = w.angle()[1] - w.angle()[0];
+    return 0.5 * kn * c.overlap * c.overlap + 0.5 * c.shear_force * c.shear_force / ks + 0.5 * kb * turn * turn;
+  };
+  // contacts() are those of the pose the last step started from.
+  w.step(dt);
+  double ke_before = w.kinetic_energy();
+  constexpr int kSteps = 400000;
+  std::vector<double> e;
+  for (int k = 0; k < kSteps; ++k) {
+    w.step(dt);
+    ASSERT_EQ(w.contacts().size(), 1u);
+    ASSERT_TRUE(w.contacts()[0].bonded);
+    const double ke_after = w.kinetic_energy();
+    e.push_back(potential() + 0.5 * (ke_before + ke_after));
+    ke_before = ke_after;
+  }
+  const auto [lo, hi] = std::minmax_element(e.begin(), e.end());
+  const auto tenth = e.begin() + kSteps / 10;
+  const double early_hi = *std::max_element(e.begin(), tenth), late_hi = *std::max_element(tenth, e.end());
+  const double early_lo = *std::min_element(e.begin(), tenth), late_lo = *std::min_element(tenth, e.end());
+  std::cout << "[ measured ] free beam-bonded pair, " << kSteps << " steps: E " << e.front() << " J, range " << *lo
+            << " .. " << *hi << " J (relative " << (*hi - *lo) / e.front() << "); largest in the first tenth "
+            << early_hi << " J, after it " << late_hi << " J\n";
+  EXPECT_LT((*hi - *lo) / e.front(), 0.1);
+  EXPECT_LT(late_hi, early_hi * (1 + 1e-3));
+  EXPECT_GT(late_lo, early_lo * (1 - 1e-3));
 }
 
 TEST(Bond, OnlyTouchingPairsAreBondedAndRemovalLogsNothing) {

@@ -143,6 +143,29 @@ TEST(Specimen, RingReachesTheStudysVoidRatio) {
   EXPECT_LT(std::hypot(fx, fy), 0.05 * f);
   EXPECT_GE(boundary.grains().size(), 30u);
 
+  // Balanced: the same loads less one common force, which sums them to zero.
+  const std::vector<double> ux(w.fx_ext().begin(), w.fx_ext().end()), uy(w.fy_ext().begin(), w.fy_ext().end());
+  boundary.set_balanced(true);
+  boundary.apply(w, 12.5e3);
+  const double n_loaded = static_cast<double>(boundary.grains().size());
+  double bx = 0, by = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    bx += w.fx_ext()[i];
+    by += w.fy_ext()[i];
+  }
+  EXPECT_LT(std::hypot(bx, by), 1e-12 * f);
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (ux[i] == 0 && uy[i] == 0) {
+      EXPECT_EQ(w.fx_ext()[i], 0.0);
+      EXPECT_EQ(w.fy_ext()[i], 0.0);
+      continue;
+    }
+    EXPECT_NEAR(w.fx_ext()[i], ux[i] - fx / n_loaded, 1e-12 * f);
+    EXPECT_NEAR(w.fy_ext()[i], uy[i] - fy / n_loaded, 1e-12 * f);
+  }
+  boundary.set_balanced(false);
+  boundary.apply(w, 12.5e3);
+
   // Bond, then drill a 10 mm cavity: exactly the grains centred inside go.
   EXPECT_GT(w.bond_all_contacts({50, 50}), 100u);
   std::vector<std::uint32_t> inside;

@@ -28,6 +28,7 @@ constexpr double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 // a rotated by +90 degrees.
 constexpr Vec2 perp(Vec2 a) { return {-a.y, a.x}; }
 inline double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
+inline Vec2 unit(Vec2 a) { return (1.0 / norm(a)) * a; }
 // a rotated by an angle whose cosine and sine are given.
 constexpr Vec2 rotate(Vec2 a, double c, double s) { return {c * a.x - s * a.y, s * a.x + c * a.y}; }
 

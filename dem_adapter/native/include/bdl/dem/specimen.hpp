@@ -171,8 +171,20 @@ class RingBoundary {
   // and hit it (hard enough to break bonds).
   void set_prefer_touching(bool on) { prefer_touching_ = on; }
   bool prefer_touching() const { return prefer_touching_; }
+  // Balanced (the default): each boundary grain's load less an equal part of
+  // the loads' resultant, so that they add up to no net force, as a uniform
+  // pressure on a closed boundary does. Unbalanced, the sectors' shares leave
+  // a resultant of about one grain's load, which grows as the ring moves off
+  // the centre: a spring that rocks the whole ring about the centre (measured:
+  // a 500-grain ring 0.13 mm off, swinging with a period of about 1e5 cycles,
+  // nearly all of its kinetic energy in a hold, hardly damped).
+  // compact_ring compacts unbalanced (the resultant holds the loose assembly
+  // about the centre) and leaves the choice as it found it.
+  void set_balanced(bool on) { balanced_ = on; }
+  bool balanced() const { return balanced_; }
   // Sets the external force of every grain: sigma * share * depth towards the
-  // centre for the boundary grains, zero for the others (torques untouched).
+  // centre for the boundary grains (balanced: less the common part of the
+  // resultant), zero for the others (torques untouched).
   void apply(World& world, double stress) const;
   // The same forces (N, for `depth` m) into fx, fy by entry of `grains`;
   // boundary grains no longer among them are skipped.
@@ -194,6 +206,7 @@ class RingBoundary {
   double sector_width_;
   int sectors_ = 0;
   bool prefer_touching_ = false;
+  bool balanced_ = false;
   std::vector<std::uint32_t> ids_;
   // detect()'s per-sector scratch.
   std::vector<std::int64_t> best_, best_loose_;

@@ -46,9 +46,27 @@ struct MaterialParams {
   double shear_viscous_damping = 0;
 };
 
+// How a bond acts while it holds (both break the same way, on the tension
+// or the |shear force| reaching its strength).
+enum class BondModel {
+  // DESIGN.md §7 as written: while the grains overlap, the ordinary contact
+  // geometry (area/chord) in both directions and an uncapped shear spring;
+  // once apart, the anchors' gap along the last normal.
+  contact,
+  // A short beam between the anchors, overlapping or not: normal and shear
+  // springs at the anchors' midpoint along the bonding normal turned with the
+  // pair's mean rotation, and a bending moment k_n width^2 / 12 times the
+  // grains' relative turn since bonding (width = the contact's chord when
+  // bonded; the 2D parallel bond of Potyondy & Cundall 2004, without the
+  // moment's share in the strength). It does not feed energy into an
+  // assembly at rest, as the area/chord law does, and needs no clipping.
+  beam,
+};
+
 struct BondParams {
   double tensile_strength = 50;  // N, largest tensile normal force a bond carries
   double shear_strength = 50;    // N, largest |shear force| a bond carries
+  BondModel model = BondModel::contact;
 };
 
 struct WorldParams {
