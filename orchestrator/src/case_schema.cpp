@@ -57,6 +57,10 @@ template <>
 struct EnumNames<Axis> {
   static constexpr std::array<std::string_view, 2> names{"x", "y"};
 };
+template <>
+struct EnumNames<BondModel> {
+  static constexpr std::array<std::string_view, 2> names{"contact", "beam"};
+};
 
 template <class E>
 std::string_view enum_name(E e) {
@@ -84,6 +88,7 @@ std::string_view to_string(Weighting v) { return enum_name(v); }
 std::string_view to_string(SolidOperator v) { return enum_name(v); }
 std::string_view to_string(LayoutArray v) { return enum_name(v); }
 std::string_view to_string(Axis v) { return enum_name(v); }
+std::string_view to_string(BondModel v) { return enum_name(v); }
 
 std::optional<Kind> kind_from_string(std::string_view s) {
   const auto& n = EnumNames<Kind>::names;
@@ -443,6 +448,8 @@ const Schema& schema() {
            "tensile strength of a bond").ge(0);
     t.leaf("dem.bond.shear_strength", BDL_ACC(dem.bond->shear_strength_n), "N",
            "shear strength of a bond").ge(0);
+    t.leaf("dem.bond.model", BDL_ACC(dem.bond->model), "",
+           "extension: contact (DESIGN.md 7) or beam (springs and bending between the anchors)");
     t.group("dem.particles");
     {
       Field& g = t.group("dem.particles.shape", "exactly one of polygon, vertices, circle");
@@ -519,6 +526,8 @@ const Schema& schema() {
     t.leaf("dem.specimen.outer_radius", BDL_ACC(dem.specimen.outer_radius_m), "m", "ring").gt(0);
     t.leaf("dem.specimen.cavity_diameter", BDL_ACC(dem.specimen.cavity_diameter_m), "m", "ring")
         .gt(0);
+    t.leaf("dem.specimen.balanced_load", BDL_ACC(dem.specimen.balanced_load), "",
+           "extension, ring: once compacted, boundary loads without a resultant");
     t.leaf("dem.specimen.width", BDL_ACC(dem.specimen.width_m), "m", "rectangle")
         .gt(0).required(bit(Kind::biaxial) | bit(Kind::ucs));
     t.leaf("dem.specimen.height", BDL_ACC(dem.specimen.height_m), "m", "rectangle")

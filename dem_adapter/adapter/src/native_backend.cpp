@@ -329,6 +329,7 @@ Prepared NativeBackend::prepare(const PrepareSpec& spec) {
   n.kind = spec.kind;
   if (spec.kind == SpecimenKind::ring) {
     n.ring.emplace(dem::Vec2{0, 0}, n.mean_diameter);
+    n.ring->set_balanced(spec.balanced_load);  // compact_ring applies it once compacted
     r = dem::compact_ring(*n.world, *n.ring, cp);
     out.radius = r.radius;
   } else {
@@ -344,7 +345,9 @@ Prepared NativeBackend::prepare(const PrepareSpec& spec) {
   n.last_dt = n.world->stable_time_step(c.time_step_safety);
 
   if (spec.bond) {
-    out.bonds = n.world->bond_all_contacts({c.bond->tensile_strength, c.bond->shear_strength});
+    out.bonds = n.world->bond_all_contacts({c.bond->tensile_strength, c.bond->shear_strength,
+                                            c.bond->model == BondModel::beam ? dem::BondModel::beam
+                                                                             : dem::BondModel::contact});
     const auto ids = n.world->ids();
     const std::uint32_t top = ids.empty() ? 0 : ids.back() + 1;
     n.bonds_made.assign(top, 0);

@@ -58,7 +58,18 @@ Config config_from_wire(const v1::DemConfig& c) {
   out.friction = m.friction();
   out.local_damping = m.local_damping();
   out.time_step_safety = c.time_step_safety() > 0 ? c.time_step_safety() : 0.2;
-  if (c.has_bond()) out.bond = BondSpec{c.bond().tensile_strength_n(), c.bond().shear_strength_n()};
+  if (c.has_bond()) {
+    out.bond = BondSpec{c.bond().tensile_strength_n(), c.bond().shear_strength_n(), BondModel::contact};
+    switch (c.bond().model()) {
+      case v1::BOND_MODEL_CONTACT:
+        break;
+      case v1::BOND_MODEL_BEAM:
+        out.bond->model = BondModel::beam;
+        break;
+      default:
+        throw std::invalid_argument("dem_adapter: unknown bond model " + std::to_string(c.bond().model()));
+    }
+  }
   const auto& p = c.particles();
   switch (p.shape_case()) {
     case v1::DemParticles::kPolygonSides:
@@ -100,6 +111,7 @@ PrepareSpec prepare_from_wire(const v1::DemPrepare& q) {
       s.kind = SpecimenKind::ring;
       s.outer_radius = q.ring().outer_radius_m();
       s.cavity_diameter = q.ring().cavity_diameter_m();
+      s.balanced_load = q.ring().balanced_load();
       break;
     case v1::DemPrepare::kRectangle:
       s.kind = SpecimenKind::rectangle;
@@ -242,7 +254,8 @@ void Service::configure(const v1::DemConfig& wire, v1::Reply& reply) {
   spdlog::info("configure: density {:.4g} kg/m3, k_n {:.4g} N/m, k_s {:.4g} N/m, friction {:.3g}, local damping {:.3g}, "
                "bond {}",
                c.density, c.normal_stiffness, c.shear_stiffness, c.friction, c.local_damping,
-               c.bond ? fmt::format("tensile {:.4g} N, shear {:.4g} N", c.bond->tensile_strength, c.bond->shear_strength)
+               c.bond ? fmt::format("tensile {:.4g} N, shear {:.4g} N, model {}", c.bond->tensile_strength,
+                                    c.bond->shear_strength, c.bond->model == BondModel::beam ? "beam" : "contact")
                       : std::string("none"));
   spdlog::info("configure: m_min = {:.4g} kg, dt_dem0 = {:.3g} * sqrt(m_min / k) = {:.4g} s, solid area {:.4g} m2",
                r.mass_min, c.time_step_safety, r.dt_dem0, r.solid_area);

@@ -440,6 +440,7 @@ Prepared LiggghtsBackend::prepare(const PrepareSpec& spec) {
   if (spec.kind == SpecimenKind::ring) {
     m.ring.emplace(dem::Vec2{0, 0}, m.mean_diameter);
     m.ring->set_prefer_touching(true);  // compacted and at rest
+    m.ring->set_balanced(spec.balanced_load);
     m.reload_ring(spec.compaction_stress);
     m.ring_stress = spec.compaction_stress;
   }

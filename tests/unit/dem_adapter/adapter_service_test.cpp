@@ -284,5 +284,31 @@ TEST(AdapterService, SameRequestsGiveBitIdenticalStates) {
   EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());
 }
 
+// dem.bond.model and dem.specimen.balanced_load reach the DEM: the same
+// specimen under the same load moves differently with each (and alike when
+// neither is asked for, above).
+TEST(AdapterService, TheBondModelAndTheBalancedLoadsReachTheDem) {
+  auto run_with = [](v1::BondModel model, bool balanced) {
+    Fixture f;
+    v1::DemConfig c = config(80, 200);
+    c.mutable_bond()->set_model(model);
+    f.configure(c);
+    v1::DemPrepare p = ring(true, true);
+    p.mutable_ring()->set_balanced_load(balanced);
+    EXPECT_TRUE(f.prepare(p).has_dem_prepared()) << f.rep.DebugString();
+    const std::uint32_t bonds = f.rep.dem_prepared().bonds();
+    f.run(500, ring_stress(20e3));
+    auto s = f.state().dem_state();
+    return std::pair{bonds, s.SerializeAsString()};
+  };
+  const auto contact = run_with(v1::BOND_MODEL_CONTACT, false), beam = run_with(v1::BOND_MODEL_BEAM, false),
+             balanced = run_with(v1::BOND_MODEL_CONTACT, true);
+  // The preparation is the same (bonds are made alike; balancing starts after compaction).
+  EXPECT_EQ(contact.first, beam.first);
+  EXPECT_EQ(contact.first, balanced.first);
+  EXPECT_NE(contact.second, beam.second);
+  EXPECT_NE(contact.second, balanced.second);
+}
+
 }  // namespace
 }  // namespace bdl::dem_adapter

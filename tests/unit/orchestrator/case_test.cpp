@@ -139,6 +139,17 @@ TEST(CaseLoad, WrongTypesAreRejected) {
   EXPECT_EQ(r.diagnostics.size(), 6u) << joined(r);
 }
 
+TEST(CaseLoad, BondModelIsOneOfTwo) {
+  const Case c = parse_case(kMinimal, "m.yaml", {"dem.bond={tensile_strength: 50, shear_strength: 50}"});
+  ASSERT_TRUE(c.dem.bond.has_value());
+  EXPECT_EQ(c.dem.bond->model, BondModel::contact);  // DESIGN.md's, by default
+  EXPECT_FALSE(c.dem.specimen.balanced_load);
+  const auto r = try_parse_case(std::string(kMinimal), "case.yaml", {"dem.bond={model: stiff}"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(joined(r).find("dem.bond.model"), std::string::npos) << joined(r);
+  EXPECT_NE(joined(r).find("must be one of contact, beam (got stiff)"), std::string::npos) << joined(r);
+}
+
 TEST(CaseLoad, OutOfRangeValuesAreRejected) {
   const auto r = try_parse_case(std::string(kMinimal) +
                                     "  tau: 0.4\n"             // 5
@@ -342,12 +353,12 @@ TEST(CaseYaml, EmittedCaseLoadsAsTheSameStruct) {
       "dem:\n"
       "  backend: native\n"
       "  liggghts: {script: cases/liggghts/ring.in}\n"
-      "  bond: {tensile_strength: 500, shear_strength: 400}\n"
+      "  bond: {tensile_strength: 500, shear_strength: 400, model: beam}\n"
       "  particles:\n"
       "    shape: {vertices: [[0.001, 0], [0, 0.001], [-0.001, 0], [0, -0.001]]}\n"
       "    diameter: {min: 1.0e-3, max: 2.0e-3}\n"
       "    layout: {array: square, porosity: 0.4}\n"
-      "  specimen: {width: 0.1, height: 0.2}\n"
+      "  specimen: {width: 0.1, height: 0.2, balanced_load: true}\n"
       "lbm:\n"
       "  spacing: 1.0e-4\n"
       "  tau: 0.6\n"
@@ -372,6 +383,9 @@ TEST(CaseYaml, EmittedCaseLoadsAsTheSameStruct) {
   EXPECT_FALSE(b.biaxial.has_value());
   EXPECT_TRUE(b.ucs.has_value());
   EXPECT_FALSE(b.ucs->max_axial_strain.has_value());
+  ASSERT_TRUE(b.dem.bond.has_value());
+  EXPECT_EQ(b.dem.bond->model, BondModel::beam);
+  EXPECT_TRUE(b.dem.specimen.balanced_load);
 
   // The minimal case: every default is written out, and reads back the same.
   const Case m = parse_case(kMinimal, "m.yaml");

@@ -24,6 +24,8 @@ enum class Weighting { b1, b2 };
 enum class SolidOperator { sc1, sc2, sc3 };
 enum class LayoutArray { hex, square };
 enum class Axis { x, y };
+// dem.bond.model (extension): how an intact bond acts (dem_adapter/README.md).
+enum class BondModel { contact, beam };
 // How a channel is driven: pressure lines at its ends, or the equivalent body
 // force dp / L in a channel periodic along its axis.
 enum class ChannelDrive { pressure, body_force };
@@ -37,6 +39,7 @@ std::string_view to_string(Weighting);
 std::string_view to_string(SolidOperator);
 std::string_view to_string(LayoutArray);
 std::string_view to_string(Axis);
+std::string_view to_string(BondModel);
 std::optional<Kind> kind_from_string(std::string_view);
 
 using Vec2 = std::array<double, 2>;
@@ -45,6 +48,7 @@ using Vec2 = std::array<double, 2>;
 struct BondParams {
   double tensile_strength_n = 50.0;
   double shear_strength_n = 50.0;
+  BondModel model = BondModel::contact;  // extension
   bool operator==(const BondParams&) const = default;
 };
 
@@ -90,6 +94,7 @@ struct CompactionParams {
 struct SpecimenParams {
   double outer_radius_m = 0.060;
   double cavity_diameter_m = 0.020;
+  bool balanced_load = false;  // extension: ring loads without a resultant once compacted
   std::optional<double> width_m;      // required for biaxial, ucs
   std::optional<double> height_m;     // required for biaxial, ucs
   CompactionParams compaction;

@@ -42,9 +42,13 @@ struct ParticleSpec {
   std::size_t count = 2000;
 };
 
+// How an intact bond acts (bdl/dem/world.hpp, dem::BondModel).
+enum class BondModel { contact, beam };
+
 struct BondSpec {
   double tensile_strength = 50;  // N
   double shear_strength = 50;    // N
+  BondModel model = BondModel::contact;
 };
 
 struct Config {
@@ -90,6 +94,7 @@ struct PrepareSpec {
   SpecimenKind kind = SpecimenKind::ring;
   double outer_radius = 0.060;     // m, ring (the reached radius is reported)
   double cavity_diameter = 0.020;  // m, ring
+  bool balanced_load = false;      // ring, after compaction: dem::RingBoundary::set_balanced
   double width = 0.05, height = 0.1;  // m, rectangle: the aspect of the placement region
   double compaction_stress = 12.5e3;  // Pa
   double compaction_friction = 0.0;
