@@ -86,6 +86,7 @@ struct NativeParams {
   double compaction_stress = 12.5e3;  // Pa
   double target_void_ratio = 0.20;
   double bond_strength = 500;         // N, tensile = shear
+  dem::BondModel bond_model = dem::BondModel::contact;
   double cavity_diameter = 0.020;     // m
   double ring_stress = 50e3;          // Pa, the test load
   std::uint64_t reload_every = 500;   // cycles between boundary re-detections (the backend's)
@@ -127,7 +128,7 @@ NativeSpecimen prepare_native(const NativeParams& np) {
   cp.time_step_safety = np.time_step_safety;
   cp.check_every = np.reload_every;
   const dem::CompactionResult r = dem::compact_ring(w, ring, cp);
-  const std::size_t bonds = w.bond_all_contacts({np.bond_strength, np.bond_strength});
+  const std::size_t bonds = w.bond_all_contacts({np.bond_strength, np.bond_strength, np.bond_model});
   // The time step of the whole assembly, as the backend's (it is fixed at configure).
   const double dt = w.stable_time_step(np.time_step_safety);
   const std::size_t drilled = dem::remove_inside(w, {0, 0}, 0.5 * np.cavity_diameter).size();
@@ -143,6 +144,7 @@ NativeSpecimen prepare_native(const NativeParams& np) {
   j["settled"] = r.settled;
   j["radius_m"] = r.radius;
   j["bonds"] = bonds;
+  j["bond_model"] = np.bond_model == dem::BondModel::beam ? "beam" : "contact";
   j["drilled"] = drilled;
   j["bonds_after_drilling"] = bonds_drilled;
   return {std::move(w), ring, dt, std::move(j)};
@@ -370,6 +372,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads", np.threads, "native DEM threads (the peer runs one)")->check(CLI::PositiveNumber);
   app.add_option("--cycles", np.cycles, "timed cycles (both)")->check(CLI::PositiveNumber);
   app.add_option("--seed", np.seed, "placement seed");
+  app.add_option("--bond-model", np.bond_model, "native bonds: contact (DESIGN.md 7) or beam")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, dem::BondModel>{{"contact", dem::BondModel::contact}, {"beam", dem::BondModel::beam}}));
   app.add_flag("--no-peer", no_peer, "skip LIGGGHTS");
   app.add_flag("--peer-only", peer_only, "skip the native DEM (and its preparation)");
   CLI11_PARSE(app, argc, argv);

@@ -43,6 +43,8 @@ std::unordered_map<std::uint32_t, int> bonds_per_grain(const dem::World& w) {
 struct StudyParams {
   std::size_t grains = 2000;
   double bond_strength = 50;          // N, tensile = shear; 0 = unbonded
+  dem::BondModel bond_model = dem::BondModel::contact;
+  bool balanced = false;              // ring loads without a resultant once compacted
   double local_damping = 0.1;         // after preparation (preparation uses DESIGN.md's 0.1)
   double viscous_damping = 0;         // normal and shear dashpots, fraction of critical
   double stress = 50e3;               // Pa, ring stress after the ramp
@@ -62,6 +64,10 @@ int main(int argc, char** argv) {
   CLI::App app{"The study's ring on the native DEM alone under its boundary load"};
   app.add_option("--grains", p.grains, "grains placed");
   app.add_option("--bond", p.bond_strength, "bond strength, N (tensile = shear; 0 = unbonded)");
+  app.add_option("--bond-model", p.bond_model, "contact (DESIGN.md 7) or beam")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, dem::BondModel>{{"contact", dem::BondModel::contact}, {"beam", dem::BondModel::beam}}));
+  app.add_flag("--balanced", p.balanced, "ring loads without a resultant once compacted");
   app.add_option("--local-damping", p.local_damping, "local damping after preparation");
   app.add_option("--viscous-damping", p.viscous_damping, "contact dashpots, fraction of critical");
   app.add_option("--stress", p.stress, "ring stress after the ramp, Pa");
@@ -82,13 +88,14 @@ int main(int argc, char** argv) {
   pp.seed = p.seed;
   dem::add_grains(w, dem::place_in_disc(pp, {0, 0}));
   dem::RingBoundary ring({0, 0}, 0.5 * (pp.sizes.diameter_min + pp.sizes.diameter_max));
+  ring.set_balanced(p.balanced);
   dem::CompactionParams cp;
   cp.stress = 12.5e3;
   cp.friction = 0.0;
   cp.target_void_ratio = 0.20;
   cp.tolerance = 0.02;
   const dem::CompactionResult r = dem::compact_ring(w, ring, cp);
-  const std::size_t bonds = p.bond_strength > 0 ? w.bond_all_contacts({p.bond_strength, p.bond_strength}) : 0;
+  const std::size_t bonds = p.bond_strength > 0 ? w.bond_all_contacts({p.bond_strength, p.bond_strength, p.bond_model}) : 0;
   const double cavity_r = 0.5 * p.cavity_diameter;
   const auto bonds_before_drilling = bonds_per_grain(w);
   const std::size_t drilled = dem::remove_inside(w, {0, 0}, cavity_r).size();
@@ -145,6 +152,8 @@ int main(int argc, char** argv) {
     head["void_ratio_per_10mm_band"] = e;
   }
   head["bond_strength_n"] = p.bond_strength;
+  head["bond_model"] = p.bond_model == dem::BondModel::beam ? "beam" : "contact";
+  head["balanced_load"] = p.balanced;
   head["local_damping"] = p.local_damping;
   head["viscous_damping"] = p.viscous_damping;
   head["stress_pa"] = p.stress;
