@@ -50,16 +50,14 @@ inline double coulomb_shear(double& fs, double cap, double damping, bool& slidin
 struct History {
   std::uint32_t ia = 0, ib = 0;  // grain indices (grain-grain) or wall index and grain index
   double fs = 0;                 // N, shear spring force along perp(normal)
-  Vec2 normal;                   // last normal
-  bool bonded = false;
+  // The last normal; for an intact beam bond the bonding normal in a's body
+  // frame (and normal_b in b's).
+  Vec2 normal;
   Vec2 anchor_a, anchor_b;       // body frames
-  // BondModel::beam: the normal at bonding in each body frame, and the bond's
-  // width (the contact's chord at bonding; 0 for a disc, which has no
-  // bending stiffness then).
-  bool beam = false;
-  Vec2 normal_a, normal_b;
-  double width = 0;  // m
+  Vec2 normal_b;
+  double width = 0;              // m, a beam bond's width; 0 for a contact bond
   double tensile_strength = 0, shear_strength = 0;
+  bool bonded = false;
 };
 
 bool pair_less(std::uint32_t a0, std::uint32_t b0, std::uint32_t a1, std::uint32_t b1) {
@@ -431,12 +429,10 @@ struct World::Impl {
     // A pair that touched in the last step nearly always still does: straight
     // to the clipping.
     std::uint8_t* w = cand_pair[k] >= 0 ? &witness[static_cast<std::size_t>(cand_pair[k])] : nullptr;
-    const bool beam = bonded && prev->beam;
-    ContactGeometry g;
-    if (!beam) {
-      g = pair_geometry(a, b, s, prev == nullptr, w);
-      if (!g.touching && !bonded) return;
-    }
+    const bool beam = bonded && prev->width > 0;
+    // (One expression, so that the geometry is built in place.)
+    ContactGeometry g = beam ? ContactGeometry{} : pair_geometry(a, b, s, prev == nullptr, w);
+    if (!beam && !g.touching && !bonded) return;
 
     const MaterialParams& m = params.material;
     History h = prev != nullptr ? *prev : History{};
@@ -450,7 +446,7 @@ struct World::Impl {
     if (beam) {
       // The normal as each grain carries it; their bisector is the bond's,
       // the angle between them the grains' relative turn since bonding.
-      const Vec2 na = rotate(h.normal_a, rot_c[a], rot_s[a]), nb = rotate(h.normal_b, rot_c[b], rot_s[b]);
+      const Vec2 na = rotate(h.normal, rot_c[a], rot_s[a]), nb = rotate(h.normal_b, rot_c[b], rot_s[b]);
       n = unit(na + nb);
       const Vec2 pa = body_to_world(a, h.anchor_a), pb = body_to_world(b, h.anchor_b);
       p = 0.5 * (pa + pb);
@@ -542,7 +538,10 @@ struct World::Impl {
     }
 
     h.fs = fs;
-    h.normal = n;
+    if (!(beam && still_bonded)) {
+      h.normal = n;
+      h.width = 0;
+    }
     h.bonded = still_bonded;
     const Vec2 f = fn * n + fs_total * t;
     res.exists = true;
@@ -871,10 +870,11 @@ struct World::Impl {
         h.normal = g.normal;
         h.anchor_a = world_to_body(pr.first, g.point + (0.5 * g.overlap) * g.normal);
         h.anchor_b = world_to_body(pr.second, g.point - (0.5 * g.overlap) * g.normal);
-        h.normal_a = rotate(g.normal, rot_c[pr.first], -rot_s[pr.first]);
-        h.normal_b = rotate(g.normal, rot_c[pr.second], -rot_s[pr.second]);
-        h.beam = bp.model == BondModel::beam;
-        h.width = std::min(shapes[pr.first].equivalent_diameter(), shapes[pr.second].equivalent_diameter());
+        if (bp.model == BondModel::beam) {
+          h.normal = rotate(g.normal, rot_c[pr.first], -rot_s[pr.first]);
+          h.normal_b = rotate(g.normal, rot_c[pr.second], -rot_s[pr.second]);
+          h.width = std::min(shapes[pr.first].equivalent_diameter(), shapes[pr.second].equivalent_diameter());
+        }
         h.tensile_strength = bp.tensile_strength;
         h.shear_strength = bp.shear_strength;
         c.a = id[pr.first];
