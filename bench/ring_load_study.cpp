@@ -45,6 +45,7 @@ struct StudyParams {
   double bond_strength = 50;          // N, tensile = shear; 0 = unbonded
   dem::BondModel bond_model = dem::BondModel::contact;
   bool balanced = false;              // ring loads without a resultant once compacted
+  bool drill_loose = false;           // drilling also takes out the bondless grains at the face
   double local_damping = 0.1;         // after preparation (preparation uses DESIGN.md's 0.1)
   double viscous_damping = 0;         // normal and shear dashpots, fraction of critical
   double stress = 50e3;               // Pa, ring stress after the ramp
@@ -68,6 +69,7 @@ int main(int argc, char** argv) {
       ->transform(CLI::CheckedTransformer(
           std::map<std::string, dem::BondModel>{{"contact", dem::BondModel::contact}, {"beam", dem::BondModel::beam}}));
   app.add_flag("--balanced", p.balanced, "ring loads without a resultant once compacted");
+  app.add_flag("--drill-loose", p.drill_loose, "drilling also takes out the bondless grains at the face");
   app.add_option("--local-damping", p.local_damping, "local damping after preparation");
   app.add_option("--viscous-damping", p.viscous_damping, "contact dashpots, fraction of critical");
   app.add_option("--stress", p.stress, "ring stress after the ramp, Pa");
@@ -99,6 +101,8 @@ int main(int argc, char** argv) {
   const double cavity_r = 0.5 * p.cavity_diameter;
   const auto bonds_before_drilling = bonds_per_grain(w);
   const std::size_t drilled = dem::remove_inside(w, {0, 0}, cavity_r).size();
+  const std::size_t drilled_loose =
+      p.drill_loose ? dem::remove_loose_at_face(w, {0, 0}, cavity_r, pp.sizes.diameter_max).size() : 0;
   const std::size_t after_drilling = w.size();
   // Grains of the cavity face (centre within one largest diameter of it) that
   // hold no bond: nothing but their neighbours' contacts keeps them out.
@@ -125,6 +129,7 @@ int main(int argc, char** argv) {
   head["radius_m"] = r.radius;
   head["bonds"] = bonds;
   head["drilled"] = drilled;
+  head["drilled_loose"] = drilled_loose;
   head["grains_after_drilling"] = after_drilling;
   head["cavity_face_grains"] = face;
   head["cavity_face_grains_without_bond"] = face_bondless;
@@ -154,6 +159,7 @@ int main(int argc, char** argv) {
   head["bond_strength_n"] = p.bond_strength;
   head["bond_model"] = p.bond_model == dem::BondModel::beam ? "beam" : "contact";
   head["balanced_load"] = p.balanced;
+  head["drill_loose"] = p.drill_loose;
   head["local_damping"] = p.local_damping;
   head["viscous_damping"] = p.viscous_damping;
   head["stress_pa"] = p.stress;

@@ -528,6 +528,8 @@ const Schema& schema() {
         .gt(0);
     t.leaf("dem.specimen.balanced_load", BDL_ACC(dem.specimen.balanced_load), "",
            "extension, ring: once compacted, boundary loads without a resultant");
+    t.leaf("dem.specimen.drill_loose", BDL_ACC(dem.specimen.drill_loose), "",
+           "extension, ring: drilling also takes out the grains without a bond at the face");
     t.leaf("dem.specimen.width", BDL_ACC(dem.specimen.width_m), "m", "rectangle")
         .gt(0).required(bit(Kind::biaxial) | bit(Kind::ucs));
     t.leaf("dem.specimen.height", BDL_ACC(dem.specimen.height_m), "m", "rectangle")
@@ -1083,6 +1085,9 @@ class Loader {
       fail("dem.specimen.cavity_diameter", "must be smaller than 2 * dem.specimen.outer_radius (" +
                                                num(2.0 * d.specimen.outer_radius_m) + "), got " +
                                                num(d.specimen.cavity_diameter_m));
+    }
+    if (good({"dem.specimen.drill_loose", "dem.bond"}) && d.specimen.drill_loose && !d.bond) {
+      fail("dem.specimen.drill_loose", "needs dem.bond: unbonded, every grain at the face is loose");
     }
     if (good({"dem.backend", "dem.liggghts"}) && d.backend == DemBackend::liggghts && !d.liggghts) {
       fail("dem.liggghts.script", "missing: required for dem.backend liggghts");

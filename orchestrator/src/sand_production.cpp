@@ -102,6 +102,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   p.mutable_ring()->set_outer_radius_m(c.dem.specimen.outer_radius_m);
   p.mutable_ring()->set_cavity_diameter_m(c.dem.specimen.cavity_diameter_m);
   p.mutable_ring()->set_balanced_load(c.dem.specimen.balanced_load);
+  p.mutable_ring()->set_drill_loose(c.dem.specimen.drill_loose);
   p.mutable_compaction()->set_stress_pa(c.dem.specimen.compaction.stress_pa);
   p.mutable_compaction()->set_friction(c.dem.specimen.compaction.friction);
   p.mutable_compaction()->set_target_void_ratio(c.dem.specimen.compaction.target_void_ratio);
@@ -119,6 +120,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   specimen["drilled"] = prep.drilled();
   specimen["cavity_diameter_m"] = c.dem.specimen.cavity_diameter_m;
   specimen["balanced_load"] = c.dem.specimen.balanced_load;
+  specimen["drill_loose"] = c.dem.specimen.drill_loose;
+  specimen["grains_drilled_loose"] = prep.drilled_loose();
   specimen["bond_model"] = c.dem.bond ? json(std::string(to_string(c.dem.bond->model))) : json(nullptr);
   specimen["void_ratio"] = prep.void_ratio();
   specimen["void_ratio_within_tolerance"] = prep.within_tolerance();

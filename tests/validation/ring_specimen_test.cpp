@@ -194,7 +194,9 @@ TEST(RingSpecimen, DISABLED_Bond50HoldKeepsTheCavityClearAndComesToRest) {
 // skeleton comes to rest as well, but one grain without a bond enters the
 // cavity in the first 10 000 cycles, and another, free of any contact at the
 // face, drifts towards it at 2.8 mm/s and holds the kinetic energy at
-// 9.5e-8 J (from 3.1e-5 J: a decay of 330); see dem_adapter/README.md.
+// 9.5e-8 J (from 3.1e-5 J: a decay of 330). With the face's loose grains
+// drilled as well (dem.specimen.drill_loose, 16 of them) no grain enters and
+// the decay is 1.8e3 (500 N) and 1.9e3 (50 N); see dem_adapter/README.md.
 TEST(RingSpecimen, BeamBond500HoldWithBalancedLoadsKeepsTheCavityClearAndComesToRest) {
   CompactionResult r;
   const Hold h = prepare_and_hold(500, r, {BondModel::beam, true});

@@ -289,6 +289,8 @@ Prepared NativeBackend::prepare(const PrepareSpec& spec) {
   }
   if (spec.bond && !c.bond)
     throw std::invalid_argument("dem_adapter: bonding asked for but the configuration has no bond strengths");
+  if (spec.drill_loose && !(spec.bond && spec.drill && spec.kind == SpecimenKind::ring))
+    throw std::invalid_argument("dem_adapter: drill_loose needs a bonded ring that is drilled");
   if (spec.drill && spec.kind != SpecimenKind::ring)
     throw std::invalid_argument("dem_adapter: only a ring specimen can be drilled");
   if (!(spec.compaction_stress > 0)) throw std::invalid_argument("dem_adapter: compaction stress must be > 0");
@@ -364,6 +366,11 @@ Prepared NativeBackend::prepare(const PrepareSpec& spec) {
                                   " m is not smaller than the specimen (radius " + std::to_string(r.radius) + " m)");
     n.cavity_radius = 0.5 * spec.cavity_diameter;
     out.drilled = dem::remove_inside(*n.world, {0, 0}, n.cavity_radius).size();
+    if (spec.drill_loose) {
+      out.drilled_loose =
+          dem::remove_loose_at_face(*n.world, {0, 0}, n.cavity_radius, c.particles.diameter_max).size();
+      out.drilled += out.drilled_loose;
+    }
     // The boundary keeps loading the outer grains at the compaction stress.
     n.reload_ring(spec.compaction_stress);
   }

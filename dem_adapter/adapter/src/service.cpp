@@ -112,6 +112,7 @@ PrepareSpec prepare_from_wire(const v1::DemPrepare& q) {
       s.outer_radius = q.ring().outer_radius_m();
       s.cavity_diameter = q.ring().cavity_diameter_m();
       s.balanced_load = q.ring().balanced_load();
+      s.drill_loose = q.ring().drill_loose();
       break;
     case v1::DemPrepare::kRectangle:
       s.kind = SpecimenKind::rectangle;
@@ -309,6 +310,7 @@ void Service::prepare(const v1::DemPrepare& wire, v1::Reply& reply) {
   out->set_drilled(static_cast<std::uint32_t>(r.drilled));
   out->set_dt_dem0_s(r.dt_dem0);
   out->set_bonds_intact(static_cast<std::uint32_t>(r.bonds_intact));
+  out->set_drilled_loose(static_cast<std::uint32_t>(r.drilled_loose));
 }
 
 void Service::run(const v1::DemRun& wire, v1::Reply& reply) {

@@ -313,6 +313,7 @@ Prepared LiggghtsBackend::prepare(const PrepareSpec& spec) {
   Impl& m = *impl_;
   const Config& c = m.need_config();
   if (spec.bond) invalid("the liggghts backend cannot bond a specimen (LIGGGHTS-PUBLIC has no breakable bond)");
+  if (spec.drill_loose) invalid("drill_loose needs bonds, which the liggghts backend does not have");
   if (spec.kind == SpecimenKind::rectangle)
     invalid("the liggghts backend has no rectangle specimen (biaxial, ucs): use dem.backend native");
   const auto t0 = std::chrono::steady_clock::now();

@@ -499,4 +499,17 @@ std::vector<std::uint32_t> remove_inside(World& world, Vec2 centre, double radiu
   return gone;
 }
 
+std::vector<std::uint32_t> remove_loose_at_face(World& world, Vec2 centre, double radius, double reach) {
+  // One pass is enough: a grain without a bond takes none with it.
+  std::vector<char> held(world.size(), 0);
+  for (const Contact& c : world.contacts())
+    if (c.bonded) held[world.index_of(c.a)] = held[world.index_of(c.b)] = 1;
+  std::vector<std::uint32_t> gone;
+  const double r = radius + reach;
+  for (std::size_t i = 0; i < world.size(); ++i)
+    if (!held[i] && std::hypot(world.x()[i] - centre.x, world.y()[i] - centre.y) < r) gone.push_back(world.ids()[i]);
+  for (std::uint32_t gid : gone) world.remove(gid);
+  return gone;
+}
+
 }  // namespace bdl::dem

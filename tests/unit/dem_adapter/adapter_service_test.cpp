@@ -310,5 +310,34 @@ TEST(AdapterService, TheBondModelAndTheBalancedLoadsReachTheDem) {
   EXPECT_NE(contact.second, balanced.second);
 }
 
+// dem.specimen.drill_loose: the drilling also takes out the face's grains
+// without a bond, and says how many; refused without bonds.
+TEST(AdapterService, DrillingTheLooseGrainsAtTheFaceIsCountedApart) {
+  auto prepare = [](bool loose, double bond) {
+    Fixture f;
+    f.configure(config(120, bond));
+    v1::DemPrepare p = ring(bond > 0, true);
+    p.mutable_ring()->set_drill_loose(loose);
+    return f.prepare(p);
+  };
+  const v1::Reply plain = prepare(false, 200), loose = prepare(true, 200);
+  ASSERT_TRUE(plain.has_dem_prepared()) << plain.DebugString();
+  ASSERT_TRUE(loose.has_dem_prepared()) << loose.DebugString();
+  const auto &a = plain.dem_prepared(), &b = loose.dem_prepared();
+  std::printf("120 grains, 8 mm cavity: drilled %u, of them loose at the face %u\n", b.drilled(), b.drilled_loose());
+  EXPECT_EQ(a.drilled_loose(), 0u);
+  EXPECT_GT(b.drilled_loose(), 0u);
+  EXPECT_EQ(b.drilled(), a.drilled() + b.drilled_loose());
+  EXPECT_EQ(b.grains() + b.drilled_loose(), a.grains());
+  EXPECT_EQ(b.bonds_intact(), a.bonds_intact());  // loose grains hold no bond
+  try {
+    prepare(true, 0);
+    FAIL() << "expected a refusal";
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.code(), v1::Error::CODE_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(e.what()).find("drill_loose"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace bdl::dem_adapter

@@ -191,6 +191,33 @@ TEST(Specimen, RingReachesTheStudysVoidRatio) {
   EXPECT_LT(r0.void_ratio, r.void_ratio - 0.02);
 }
 
+// The loose grains of a drilled face: without a bond, centre within the
+// reach of the cavity's edge. Bonded grains there stay, and so do loose
+// grains farther out.
+TEST(Specimen, OnlyTheLooseGrainsAtTheFaceAreTakenOut) {
+  World w(WorldParams{});
+  const double d = 3e-3, h = 0.5 * d * std::cos(kPi / 8);
+  const auto at = [&](double x, double y) { return w.add_grain(Shape::regular_polygon(8, d), {x, y, kPi / 8}); };
+  const std::uint32_t bonded_a = at(0.011, 0), bonded_b = at(0.011 + 2 * h - 1e-7, 0);  // a bonded pair at the face
+  const std::uint32_t loose_near = at(0, 0.012);                                         // alone, at the face
+  const std::uint32_t loose_far = at(0, 0.020);                                          // alone, farther out
+  const std::uint32_t touching = at(-0.012, 0);  // touches a bondless neighbour only
+  at(-0.012 - 2 * h + 1e-7, 0);
+  w.step(1e-12);
+  // Bond the pair alone: bond while the others are apart, then bring them in.
+  w.set_pose(touching, {-0.030, 0, kPi / 8});
+  w.step(1e-12);
+  ASSERT_EQ(w.bond_all_contacts({50, 50}), 1u);
+  w.set_pose(touching, {-0.012, 0, kPi / 8});
+  w.step(1e-12);
+  const auto gone = remove_loose_at_face(w, {0, 0}, 0.010, 3.56e-3);
+  EXPECT_EQ(gone, (std::vector<std::uint32_t>{loose_near, touching}));
+  EXPECT_TRUE(w.contains(bonded_a));
+  EXPECT_TRUE(w.contains(bonded_b));
+  EXPECT_TRUE(w.contains(loose_far));
+  EXPECT_EQ(w.bonds_intact(), 1u);
+}
+
 TEST(Specimen, RectangleSettlesUnderServoWalls) {
   World w(WorldParams{});
   const Placement pl = place_in_rectangle(small(200, 3), 1.0, {0, 0});

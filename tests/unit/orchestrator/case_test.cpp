@@ -148,6 +148,13 @@ TEST(CaseLoad, BondModelIsOneOfTwo) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(joined(r).find("dem.bond.model"), std::string::npos) << joined(r);
   EXPECT_NE(joined(r).find("must be one of contact, beam (got stiff)"), std::string::npos) << joined(r);
+  // Taking out the loose grains at the face needs bonds.
+  const auto u = try_parse_case(std::string(kMinimal), "case.yaml", {"dem.specimen.drill_loose=true"});
+  ASSERT_FALSE(u.ok());
+  EXPECT_NE(joined(u).find("dem.specimen.drill_loose"), std::string::npos) << joined(u);
+  EXPECT_TRUE(parse_case(kMinimal, "m.yaml",
+                         {"dem.bond={tensile_strength: 50, shear_strength: 50}", "dem.specimen.drill_loose=true"})
+                  .dem.specimen.drill_loose);
 }
 
 TEST(CaseLoad, OutOfRangeValuesAreRejected) {
@@ -358,7 +365,7 @@ TEST(CaseYaml, EmittedCaseLoadsAsTheSameStruct) {
       "    shape: {vertices: [[0.001, 0], [0, 0.001], [-0.001, 0], [0, -0.001]]}\n"
       "    diameter: {min: 1.0e-3, max: 2.0e-3}\n"
       "    layout: {array: square, porosity: 0.4}\n"
-      "  specimen: {width: 0.1, height: 0.2, balanced_load: true}\n"
+      "  specimen: {width: 0.1, height: 0.2, balanced_load: true, drill_loose: true}\n"
       "lbm:\n"
       "  spacing: 1.0e-4\n"
       "  tau: 0.6\n"
@@ -386,6 +393,7 @@ TEST(CaseYaml, EmittedCaseLoadsAsTheSameStruct) {
   ASSERT_TRUE(b.dem.bond.has_value());
   EXPECT_EQ(b.dem.bond->model, BondModel::beam);
   EXPECT_TRUE(b.dem.specimen.balanced_load);
+  EXPECT_TRUE(b.dem.specimen.drill_loose);
 
   // The minimal case: every default is written out, and reads back the same.
   const Case m = parse_case(kMinimal, "m.yaml");

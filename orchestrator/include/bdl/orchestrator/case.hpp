@@ -95,6 +95,7 @@ struct SpecimenParams {
   double outer_radius_m = 0.060;
   double cavity_diameter_m = 0.020;
   bool balanced_load = false;  // extension: ring loads without a resultant once compacted
+  bool drill_loose = false;    // extension: drilling also takes out the loose grains at the face
   std::optional<double> width_m;      // required for biaxial, ucs
   std::optional<double> height_m;     // required for biaxial, ucs
   CompactionParams compaction;

@@ -95,6 +95,7 @@ struct PrepareSpec {
   double outer_radius = 0.060;     // m, ring (the reached radius is reported)
   double cavity_diameter = 0.020;  // m, ring
   bool balanced_load = false;      // ring, after compaction: dem::RingBoundary::set_balanced
+  bool drill_loose = false;        // ring, drilling: also the bondless grains at the face (needs bonds)
   double width = 0.05, height = 0.1;  // m, rectangle: the aspect of the placement region
   double compaction_stress = 12.5e3;  // Pa
   double compaction_friction = 0.0;
@@ -117,6 +118,7 @@ struct Prepared {
   bool within_tolerance = false;
   std::size_t bonds = 0;         // created
   std::size_t bonds_intact = 0;  // after drilling
+  std::size_t drilled_loose = 0;  // of the drilled, the loose grains at the face (drill_loose)
   std::size_t drilled = 0;
   double dt_dem0 = 0;             // s
 };

@@ -226,4 +226,13 @@ CompactionResult compact_ring(World& world, RingBoundary& boundary, const Compac
 // cavity) and returns their ids.
 std::vector<std::uint32_t> remove_inside(World& world, Vec2 centre, double radius);
 
+// Removes the grains without an intact bond whose centroids lie within
+// `radius + reach` of `centre` (the cavity's face, reach about one largest
+// diameter) and returns their ids (ascending). After
+// drilling, such a grain is loose at the face: kicked by the release of the
+// drilled grains' contacts, nothing holds it, and it drifts into the
+// cavity in free flight (which local damping does not slow). In a drilled
+// specimen it would fall out with the drilling.
+std::vector<std::uint32_t> remove_loose_at_face(World& world, Vec2 centre, double radius, double reach);
+
 }  // namespace bdl::dem
