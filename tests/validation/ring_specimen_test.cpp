@@ -215,6 +215,47 @@ TEST(RingSpecimen, BeamBond50HoldWithBalancedLoadsKeepsTheCavityClearAndComesToR
   EXPECT_GE(h.ke_peak / h.ke_end, 1e3);
 }
 
+// The acceptance itself, at full scale: the study's 2000-grain ring
+// (outer radius about 67 mm), 500 N beam bonds, balanced loads, the 20 mm
+// cavity drilled with the loose grains of its face, 100 000 cycles at
+// 12.5 kPa. Measured here: 16 loose grains drilled, none enters (closest
+// centre 10.28 mm), decay 2.4e3, 49 s; with bench/ring_load_study (the
+// coupled run's time step, reload every 500 cycles) decay 1.8e3.
+TEST(RingSpecimen, FullScaleBeamBondedRingHoldsItsCavityClearAndComesToRest) {
+  World w(table2());
+  PlacementParams pl;
+  pl.count = 2000;
+  pl.seed = 42;
+  add_grains(w, place_in_disc(pl, {0, 0}));
+  RingBoundary boundary({0, 0}, kMeanDiameter);
+  boundary.set_balanced(true);
+  const CompactionResult r = compact_ring(w, boundary, compaction());
+  expect_compacted(r);
+  EXPECT_GT(w.bond_all_contacts({500, 500, BondModel::beam}), 2000u);
+  constexpr double kCavity = 10e-3;  // m, radius
+  const auto drilled = remove_inside(w, {0, 0}, kCavity);
+  const auto loose = remove_loose_at_face(w, {0, 0}, kCavity, pl.sizes.diameter_max);
+  const double dt = w.stable_time_step(0.2);
+  double ke_peak = 0, r_min = 1;
+  for (std::uint64_t k = 0; k < 100000; ++k) {
+    if (k % kReloadEvery == 0) {
+      boundary.detect(w);
+      boundary.apply(w, kStress);
+    }
+    w.step(dt);
+    if (k < 1000) ke_peak = std::max(ke_peak, w.kinetic_energy());
+    if ((k + 1) % 100 == 0)
+      for (std::size_t i = 0; i < w.size(); ++i) r_min = std::min(r_min, std::hypot(w.x()[i], w.y()[i]));
+  }
+  const double ke_end = w.kinetic_energy();
+  std::cout << "[ measured ] ring 2000: void ratio " << r.void_ratio << ", radius " << r.radius << " m, "
+            << drilled.size() << " drilled and " << loose.size() << " loose at the face, " << w.size()
+            << " left; hold 100000 cycles: KE peak " << ke_peak << " J, end " << ke_end << " J, decay "
+            << ke_peak / ke_end << ", closest centre " << r_min << " m, bonds intact " << w.bonds_intact() << "\n";
+  EXPECT_GE(r_min, kCavity);
+  EXPECT_GE(ke_peak / ke_end, 1e3);
+}
+
 TEST(RectangleSpecimen, KeepsItsAspect) {
   World w(table2());
   const Placement pl = place_in_rectangle(placement(), 2.0, {0, 0});  // cases/biaxial: 0.084 x 0.168
