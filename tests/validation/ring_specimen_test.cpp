@@ -149,8 +149,8 @@ TEST(RingSpecimen, ReachesTheStudysVoidRatio) {
 // Disabled: both fail with DESIGN.md's contact bonds and unbalanced ring
 // loads (they pass with the beam bonds and balanced loads, below). Measured
 // here (2026-12-12): 500 N, one grain in the cavity at the end (closest
-// centre 4.36 mm), 1 bond broken, kinetic energy decay 35; 50 N, closest
-// centre 4.0 mm, 28 bonds broken, decay 42. Earlier builds: 2 grains in and
+// centre 4.36 mm), 1 bond broken, kinetic energy decay 35; 50 N, two grains
+// in (closest centre 4.0 mm), 28 bonds broken, decay 42. Earlier builds: 2 grains in and
 // decay 29; closest 1.6 mm, 148 broken, decay 14. The 2000-grain
 // ring of the acceptance (20 mm cavity, 100 000 cycles): 7 grains in with
 // either strength, decay 4.5 (500 N, no bond broken) and 9.5 (50 N, 42
