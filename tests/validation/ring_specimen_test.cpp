@@ -81,26 +81,36 @@ struct Hold {
   std::size_t inside_end = 0;
 };
 
-// How the hold is set up: DESIGN.md's bonds and ring loads, or the beam
-// bonds and the balanced loads (dem_adapter/README.md).
-struct HoldModel {
+// How the hold is set up: DESIGN.md's bonds and ring loads, or the
+// extensions (dem_adapter/README.md): beam bonds, balanced loads, the face's
+// loose grains drilled. The size defaults to the reduced ring.
+struct HoldSetup {
+  double bond_strength = 500;  // N, tensile = shear
   BondModel bonds = BondModel::contact;
   bool balanced = false;
+  bool drill_loose = false;
+  std::size_t grains = kGrains;
+  double cavity_radius = kCavityRadius;  // m
+  std::uint64_t cycles = kHold;
 };
 
 // Compacts, bonds, drills and holds a ring; reports the hold.
-Hold prepare_and_hold(double bond_strength, CompactionResult& compacted, HoldModel model = {}) {
+Hold prepare_and_hold(const HoldSetup& setup, CompactionResult& compacted) {
   World w(table2());
-  add_grains(w, place_in_disc(placement(), {0, 0}));
+  PlacementParams pl = placement();
+  pl.count = setup.grains;
+  add_grains(w, place_in_disc(pl, {0, 0}));
   RingBoundary boundary({0, 0}, kMeanDiameter);
-  boundary.set_balanced(model.balanced);
+  boundary.set_balanced(setup.balanced);
   compacted = compact_ring(w, boundary, compaction());
-  EXPECT_GT(w.bond_all_contacts({bond_strength, bond_strength, model.bonds}), kGrains);
-  const auto drilled = remove_inside(w, {0, 0}, kCavityRadius);
+  EXPECT_GT(w.bond_all_contacts({setup.bond_strength, setup.bond_strength, setup.bonds}), setup.grains);
+  const auto drilled = remove_inside(w, {0, 0}, setup.cavity_radius);
   EXPECT_GT(drilled.size(), 5u);
+  const std::size_t loose =
+      setup.drill_loose ? remove_loose_at_face(w, {0, 0}, setup.cavity_radius, pl.sizes.diameter_max).size() : 0;
   const double dt = w.stable_time_step(0.2);
   Hold h;
-  for (std::uint64_t k = 0; k < kHold; ++k) {
+  for (std::uint64_t k = 0; k < setup.cycles; ++k) {
     if (k % kReloadEvery == 0) {
       boundary.detect(w);
       boundary.apply(w, kStress);
@@ -112,15 +122,16 @@ Hold prepare_and_hold(double bond_strength, CompactionResult& compacted, HoldMod
   }
   h.ke_end = w.kinetic_energy();
   for (std::size_t i = 0; i < w.size(); ++i)
-    if (std::hypot(w.x()[i], w.y()[i]) < kCavityRadius) ++h.inside_end;
-  std::cout << "[ measured ] ring " << kGrains << ", " << (model.bonds == BondModel::beam ? "beam" : "contact")
-            << " bonds of " << bond_strength << " N, " << (model.balanced ? "balanced" : "unbalanced")
-            << " loads: void ratio "
-            << compacted.void_ratio << " (stage 1 " << compacted.compaction_void_ratio << " in "
-            << compacted.compaction_cycles << " cycles, " << compacted.cycles << " in all), radius "
-            << compacted.radius << " m; hold " << kHold << " cycles: KE peak " << h.ke_peak << " J, end " << h.ke_end
-            << " J, decay " << h.ke_peak / h.ke_end << ", closest centre " << h.r_min << " m, broken bonds "
-            << w.bonds_broken(BreakType::tensile) << " tensile, " << w.bonds_broken(BreakType::shear) << " shear\n";
+    if (std::hypot(w.x()[i], w.y()[i]) < setup.cavity_radius) ++h.inside_end;
+  std::cout << "[ measured ] ring " << setup.grains << ", " << (setup.bonds == BondModel::beam ? "beam" : "contact")
+            << " bonds of " << setup.bond_strength << " N, " << (setup.balanced ? "balanced" : "unbalanced")
+            << " loads: void ratio " << compacted.void_ratio << " (stage 1 " << compacted.compaction_void_ratio
+            << " in " << compacted.compaction_cycles << " cycles, " << compacted.cycles << " in all), radius "
+            << compacted.radius << " m; " << drilled.size() << " drilled, " << loose << " loose at the face, "
+            << w.size() << " left; hold " << setup.cycles << " cycles: KE peak " << h.ke_peak << " J, end "
+            << h.ke_end << " J, decay " << h.ke_peak / h.ke_end << ", closest centre " << h.r_min
+            << " m, broken bonds " << w.bonds_broken(BreakType::tensile) << " tensile, "
+            << w.bonds_broken(BreakType::shear) << " shear\n";
   return h;
 }
 
@@ -129,6 +140,17 @@ void expect_compacted(const CompactionResult& r) {
   EXPECT_TRUE(r.settled);
   EXPECT_TRUE(r.within_tolerance);
   EXPECT_NEAR(r.void_ratio, 0.20, 0.02);
+}
+
+// The acceptance's hold: compacted as asked, no grain centre in the cavity
+// at any check, and the kinetic energy down by three orders of magnitude.
+void expect_held(const HoldSetup& setup) {
+  CompactionResult r;
+  const Hold h = prepare_and_hold(setup, r);
+  expect_compacted(r);
+  EXPECT_GE(h.r_min, setup.cavity_radius);
+  EXPECT_EQ(h.inside_end, 0u);
+  EXPECT_GE(h.ke_peak / h.ke_end, 1e3);
 }
 
 TEST(RingSpecimen, ReachesTheStudysVoidRatio) {
@@ -167,23 +189,9 @@ TEST(RingSpecimen, ReachesTheStudysVoidRatio) {
 // that entered the cavity in the counted holds held no bond, and more local damping
 // does not stop them (4-5 in at 0.3 and 0.7) or bring the decay to 1e3
 // (25-37): local damping does not slow a grain in free flight.
-TEST(RingSpecimen, DISABLED_Bond500HoldKeepsTheCavityClearAndComesToRest) {
-  CompactionResult r;
-  const Hold h = prepare_and_hold(500, r);
-  expect_compacted(r);
-  EXPECT_GE(h.r_min, kCavityRadius);
-  EXPECT_EQ(h.inside_end, 0u);
-  EXPECT_GE(h.ke_peak / h.ke_end, 1e3);
-}
+TEST(RingSpecimen, DISABLED_Bond500HoldKeepsTheCavityClearAndComesToRest) { expect_held({500}); }
 
-TEST(RingSpecimen, DISABLED_Bond50HoldKeepsTheCavityClearAndComesToRest) {
-  CompactionResult r;
-  const Hold h = prepare_and_hold(50, r);
-  expect_compacted(r);
-  EXPECT_GE(h.r_min, kCavityRadius);
-  EXPECT_EQ(h.inside_end, 0u);
-  EXPECT_GE(h.ke_peak / h.ke_end, 1e3);
-}
+TEST(RingSpecimen, DISABLED_Bond50HoldKeepsTheCavityClearAndComesToRest) { expect_held({50}); }
 
 // The same holds with the beam bonds and the balanced ring loads (both
 // extensions, dem_adapter/README.md): the bonded skeleton is then a network
@@ -198,21 +206,11 @@ TEST(RingSpecimen, DISABLED_Bond50HoldKeepsTheCavityClearAndComesToRest) {
 // drilled as well (dem.specimen.drill_loose, 16 of them) no grain enters and
 // the decay is 1.8e3 (500 N) and 1.9e3 (50 N); see dem_adapter/README.md.
 TEST(RingSpecimen, BeamBond500HoldWithBalancedLoadsKeepsTheCavityClearAndComesToRest) {
-  CompactionResult r;
-  const Hold h = prepare_and_hold(500, r, {BondModel::beam, true});
-  expect_compacted(r);
-  EXPECT_GE(h.r_min, kCavityRadius);
-  EXPECT_EQ(h.inside_end, 0u);
-  EXPECT_GE(h.ke_peak / h.ke_end, 1e3);
+  expect_held({500, BondModel::beam, true});
 }
 
 TEST(RingSpecimen, BeamBond50HoldWithBalancedLoadsKeepsTheCavityClearAndComesToRest) {
-  CompactionResult r;
-  const Hold h = prepare_and_hold(50, r, {BondModel::beam, true});
-  expect_compacted(r);
-  EXPECT_GE(h.r_min, kCavityRadius);
-  EXPECT_EQ(h.inside_end, 0u);
-  EXPECT_GE(h.ke_peak / h.ke_end, 1e3);
+  expect_held({50, BondModel::beam, true});
 }
 
 // The acceptance itself, at full scale: the study's 2000-grain ring
@@ -222,38 +220,11 @@ TEST(RingSpecimen, BeamBond50HoldWithBalancedLoadsKeepsTheCavityClearAndComesToR
 // centre 10.28 mm), decay 2.4e3, 49 s; with bench/ring_load_study (the
 // coupled run's time step, reload every 500 cycles) decay 1.8e3.
 TEST(RingSpecimen, FullScaleBeamBondedRingHoldsItsCavityClearAndComesToRest) {
-  World w(table2());
-  PlacementParams pl;
-  pl.count = 2000;
-  pl.seed = 42;
-  add_grains(w, place_in_disc(pl, {0, 0}));
-  RingBoundary boundary({0, 0}, kMeanDiameter);
-  boundary.set_balanced(true);
-  const CompactionResult r = compact_ring(w, boundary, compaction());
-  expect_compacted(r);
-  EXPECT_GT(w.bond_all_contacts({500, 500, BondModel::beam}), 2000u);
-  constexpr double kCavity = 10e-3;  // m, radius
-  const auto drilled = remove_inside(w, {0, 0}, kCavity);
-  const auto loose = remove_loose_at_face(w, {0, 0}, kCavity, pl.sizes.diameter_max);
-  const double dt = w.stable_time_step(0.2);
-  double ke_peak = 0, r_min = 1;
-  for (std::uint64_t k = 0; k < 100000; ++k) {
-    if (k % kReloadEvery == 0) {
-      boundary.detect(w);
-      boundary.apply(w, kStress);
-    }
-    w.step(dt);
-    if (k < 1000) ke_peak = std::max(ke_peak, w.kinetic_energy());
-    if ((k + 1) % 100 == 0)
-      for (std::size_t i = 0; i < w.size(); ++i) r_min = std::min(r_min, std::hypot(w.x()[i], w.y()[i]));
-  }
-  const double ke_end = w.kinetic_energy();
-  std::cout << "[ measured ] ring 2000: void ratio " << r.void_ratio << ", radius " << r.radius << " m, "
-            << drilled.size() << " drilled and " << loose.size() << " loose at the face, " << w.size()
-            << " left; hold 100000 cycles: KE peak " << ke_peak << " J, end " << ke_end << " J, decay "
-            << ke_peak / ke_end << ", closest centre " << r_min << " m, bonds intact " << w.bonds_intact() << "\n";
-  EXPECT_GE(r_min, kCavity);
-  EXPECT_GE(ke_peak / ke_end, 1e3);
+  HoldSetup full{500, BondModel::beam, true, true};
+  full.grains = 2000;
+  full.cavity_radius = 10e-3;
+  full.cycles = 100000;
+  expect_held(full);
 }
 
 TEST(RectangleSpecimen, KeepsItsAspect) {

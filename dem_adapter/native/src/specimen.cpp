@@ -416,10 +416,8 @@ void RingBoundary::forces(const RingGrains& g, double stress, double depth, std:
   // of the resultant.
   if (!balanced_ || loaded == 0) return;
   const double bx = sum_x / static_cast<double>(loaded), by = sum_y / static_cast<double>(loaded);
-  for (std::size_t k = 0; k < ids_.size(); ++k) {
-    const std::ptrdiff_t e = entry_of(g.id, ids_[k]);
-    if (e < 0) continue;
-    const auto i = static_cast<std::size_t>(e);
+  // The loaded grains are those with a load (the arrays were zeroed above).
+  for (std::size_t i = 0; i < fx.size(); ++i) {
     if (fx[i] == 0 && fy[i] == 0) continue;
     fx[i] -= bx;
     fy[i] -= by;

@@ -432,7 +432,7 @@ struct World::Impl {
     const bool beam = bonded && prev->width > 0;
     // (One expression, so that the geometry is built in place.)
     ContactGeometry g = beam ? ContactGeometry{} : pair_geometry(a, b, s, prev == nullptr, w);
-    if (!beam && !g.touching && !bonded) return;
+    if (!g.touching && !bonded) return;  // (a beam bond is bonded)
 
     const MaterialParams& m = params.material;
     History h = prev != nullptr ? *prev : History{};

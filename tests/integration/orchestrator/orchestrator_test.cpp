@@ -67,6 +67,22 @@ Result run(const fs::path& cwd, const std::string& args) {
 
 nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
 
+// Starts orchestrator ARGS in `cwd`, waits (up to `tries` x 25 ms) for
+// `progress` on its standard output, sends SIGTERM and checks that it ends
+// as an interrupted run does: exit code 128 + SIGTERM and one line saying so.
+void interrupt_when(const fs::path& cwd, const std::string& args, const std::string& progress, int tries,
+                    std::chrono::seconds wait) {
+  const fs::path out = cwd / "stdout.txt", err = cwd / "stderr.txt";
+  auto c = start(cwd, args, out, err);
+  for (int i = 0; i < tries && slurp(out).find(progress) == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  c.send_signal(SIGTERM);
+  const auto st = c.wait_for(wait);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->code, 128 + SIGTERM) << st->describe() << slurp(err);
+  EXPECT_EQ(slurp(err), "orchestrator: error: interrupted by SIGTERM\n");
+}
+
 std::string ci_case() { return quote((kSource / "cases/ci/poiseuille.yaml").string()); }
 
 bool any_process_mentions(const std::string& needle) {
@@ -178,20 +194,13 @@ TEST(Orchestrator, ConnectsToAServerGivenWithLbm) {
 TEST(Orchestrator, SigtermStopsTheRunAndTheServer) {
   TempDir tmp;
   const fs::path out = tmp.path() / "poi";
-  // h = 1 mm takes seconds to reach the steady state.
-  auto c = start(tmp.path(),
+  // h = 1 mm takes seconds to reach the steady state; the signal comes once
+  // the run is under way (its first progress line).
+  interrupt_when(tmp.path(),
                  "run " + quote((kSource / "cases/poiseuille/bgk_h1mm.yaml").string()) + " --out " +
                      quote(out.string()),
-                 tmp.path() / "stdout.txt", tmp.path() / "stderr.txt");
-  // Wait until the run is under way (its first progress line).
-  for (int i = 0; i < 200 && slurp(tmp.path() / "stdout.txt").find("poiseuille: step") == std::string::npos; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  }
-  c.send_signal(SIGTERM);
-  const auto st = c.wait_for(std::chrono::seconds(20));
-  ASSERT_TRUE(st.has_value());
-  EXPECT_EQ(st->code, 128 + SIGTERM) << st->describe() << slurp(tmp.path() / "stderr.txt");
-  EXPECT_EQ(slurp(tmp.path() / "stderr.txt"), "orchestrator: error: interrupted by SIGTERM\n");
+                 "poiseuille: step", 200, std::chrono::seconds(20));
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
   EXPECT_EQ(summary(out)["status"], "failed");
   EXPECT_FALSE(fs::exists(out / "lbm.sock"));
   EXPECT_FALSE(any_process_mentions((out / "lbm.sock").string()));
@@ -203,23 +212,15 @@ TEST(Orchestrator, SigtermStopsTheRunAndTheServer) {
 TEST(Orchestrator, SigtermKeepsTheSandProductionStageItCutShort) {
   TempDir tmp;
   const fs::path out = tmp.path() / "sp";
-  auto c = start(tmp.path(),
+  // The first progress line comes after the first exchange of the stage.
+  interrupt_when(tmp.path(),
                  "run " + quote((kSource / "cases/ci/sand_production_unbonded.yaml").string()) + " --out " +
                      quote(out.string()) +
                      " --set dem.particles.count=150 --set dem.specimen.outer_radius=0.018"
                      " --set dem.specimen.cavity_diameter=0.006 --set 'schedule.confining_stress=[25e3]'"
                      " --set schedule.cycles_per_stage=1000000",
-                 tmp.path() / "stdout.txt", tmp.path() / "stderr.txt");
-  // The first progress line comes after the first exchange of the stage.
-  for (int i = 0; i < 2400 && slurp(tmp.path() / "stdout.txt").find("sand production: stage") == std::string::npos;
-       ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  }
-  c.send_signal(SIGTERM);
-  const auto st = c.wait_for(std::chrono::seconds(30));
-  ASSERT_TRUE(st.has_value());
-  EXPECT_EQ(st->code, 128 + SIGTERM) << st->describe() << slurp(tmp.path() / "stderr.txt");
-  EXPECT_EQ(slurp(tmp.path() / "stderr.txt"), "orchestrator: error: interrupted by SIGTERM\n");
+                 "sand production: stage", 2400, std::chrono::seconds(30));
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
   const auto s = summary(out);
   EXPECT_EQ(s["status"], "failed");
   EXPECT_TRUE(s["stages"].empty());

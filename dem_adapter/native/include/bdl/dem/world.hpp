@@ -56,9 +56,9 @@ enum class BondModel {
   // A short beam between the anchors, overlapping or not: normal and shear
   // springs at the anchors' midpoint along the bonding normal turned with the
   // pair's mean rotation, and a bending moment k_n width^2 / 12 times the
-  // grains' relative turn since bonding (width = the contact's chord when
-  // bonded; the 2D parallel bond of Potyondy & Cundall 2004, without the
-  // moment's share in the strength). It does not feed energy into an
+  // grains' relative turn since bonding (width = the smaller grain's
+  // equivalent diameter: the 2D parallel bond of Potyondy & Cundall 2004 with
+  // radius multiplier 1, without the moment's share in the strength). It does not feed energy into an
   // assembly at rest, as the area/chord law does, and needs no clipping.
   beam,
 };
