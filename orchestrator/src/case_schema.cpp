@@ -1086,6 +1086,14 @@ class Loader {
                                                num(2.0 * d.specimen.outer_radius_m) + "), got " +
                                                num(d.specimen.cavity_diameter_m));
     }
+    // A bond block that names no strength is nearly always an override of
+    // dem.bond.model on an unbonded case, which would otherwise bond it at the
+    // default strengths without a word.
+    if (good({"dem.bond"}) && d.bond && !present("dem.bond.tensile_strength") &&
+        !present("dem.bond.shear_strength")) {
+      fail("dem.bond", "gives neither tensile_strength nor shear_strength: a bonded case names its bond strength "
+                       "(an unbonded case leaves dem.bond out)");
+    }
     if (good({"dem.specimen.drill_loose", "dem.bond"}) && d.specimen.drill_loose && !d.bond) {
       fail("dem.specimen.drill_loose", "needs dem.bond: unbonded, every grain at the face is loose");
     }

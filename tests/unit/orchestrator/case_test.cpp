@@ -157,6 +157,21 @@ TEST(CaseLoad, BondModelIsOneOfTwo) {
                   .dem.specimen.drill_loose);
 }
 
+// `--set dem.bond.model=beam` on an unbonded case would create the bond block
+// and bond the specimen at the default strengths; a block without a strength
+// is refused instead, while one strength alone is enough.
+TEST(CaseLoad, ABondBlockNamesItsStrength) {
+  const auto r = try_parse_case(std::string(kMinimal), "case.yaml", {"dem.bond.model=beam"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(joined(r).find("key 'dem.bond': gives neither tensile_strength nor shear_strength"), std::string::npos)
+      << joined(r);
+  EXPECT_FALSE(try_parse_case(std::string(kMinimal), "case.yaml", {"dem.bond={}"}).ok());
+  const Case c = parse_case(kMinimal, "m.yaml", {"dem.bond={shear_strength: 80}", "dem.bond.model=beam"});
+  ASSERT_TRUE(c.dem.bond.has_value());
+  EXPECT_EQ(c.dem.bond->model, BondModel::beam);
+  EXPECT_DOUBLE_EQ(c.dem.bond->shear_strength_n, 80);
+}
+
 TEST(CaseLoad, OutOfRangeValuesAreRejected) {
   const auto r = try_parse_case(std::string(kMinimal) +
                                     "  tau: 0.4\n"             // 5
