@@ -24,7 +24,13 @@ dem:
     compaction: {stress: 12.5e3, friction: 0.0, target_void_ratio: 0.20}
 lbm:
   spacing: 2.0e-4          # m, the study's
-  tau: 0.521
+  # The study's 0.521 gives a lattice speed of sound of 12.4 m/s, and grains
+  # leaving these small rings (with the fluid they drag) pass Mach 0.1
+  # (0.09-0.22 measured); 0.5105 halves the lattice time step, doubles that
+  # speed (Mach 0.04-0.09 on the same rings) and needs TRT to stay accurate
+  # this near 1/2. Same fluid, same lattice spacing.
+  tau: 0.5105
+  collision: trt
   density: 803             # kg/m3, Table 4
   viscosity: 3.0e-5        # m2/s
   hydraulic_radius_multiplier: 0.8

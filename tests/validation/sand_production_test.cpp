@@ -33,11 +33,19 @@
 // rings in three turn catastrophic at 50 kPa); B1 6, 7, 13 and 10, 6, 19 with
 // the 8 mm cavity against 25, 14, 23 and 8, 41, 39 with the 12 mm one. One
 // specimen in six orders the other way; the sums do not.
-// A ring that produces much opens wide flow paths, and the lattice may then
-// pass Mach 0.3 before 10 % is produced (the run fails, recording the stage
-// it was in): in the cavity comparison such a run counts what it produced
-// until then (run_case.hpp, Allow::lattice_failure), in both comparisons. r_tensile < r_shear is
-// checked on every B1 8 mm ring (measured 9.7-17.6 mm against 21.9-22.7 mm).
+// These figures were measured on the study's lattice time step (tau =
+// 0.521). The case now runs tau = 0.5105 with TRT (half the lattice time
+// step, the same fluid; cases/ci/sand_production.yaml says why), which gives
+// unbonded 12, 40, 39 against B2 7, 16, 6, and B1 9, 3, 15 with the 8 mm
+// cavity against 9, 39, 39 with the 12 mm one. r_tensile < r_shear is
+// checked on every B1 8 mm ring (measured 11.8-16.9 mm against 21.6-23.2 mm).
+//
+// Every run also checks the numerics (sand production acceptance):
+// the largest Mach number of the run below 0.1, and the fluid mass drift
+// over the second half of each constant-pressure segment below 0.1 %
+// (stages[].fluid_mass_drift, the largest of the level's segments).
+// Measured on the twelve rings: Mach 0.035-0.092, drift 0.003-0.078 %; with
+// tau = 0.521 the same rings gave Mach 0.087-0.219 and drift 0.06-0.26 %.
 //
 // The two DEM backends on one case (cases/ci/sand_production_unbonded.yaml:
 // the same ring with discs and no bonds; the liggghts run changes only
@@ -52,10 +60,11 @@
 // grains: two independent Poisson counts of ten differ by more than 4 one
 // time in five, and the damping models differ, so tighter would test
 // chance; a lost force scale or a produced grain left in one solver shows
-// as a factor of several. Measured on this build: native 4, 5, 9 and
-// LIGGGHTS 4, 7, 13 after the three segments. Beyond 25 kPa they part: at
-// 50 kPa native adds 2 grains and the LIGGGHTS ring turns catastrophic (27),
-// with the lattice at Mach 0.25 (docs/validation.md).
+// as a factor of several. Measured: native 4, 5, 9 and LIGGGHTS 4, 5, 11
+// after the three segments (4, 5, 9 and 4, 7, 13 with tau = 0.521). Beyond
+// 25 kPa they part (measured with tau = 0.521): at 50 kPa native adds 2
+// grains and the LIGGGHTS ring turns catastrophic (27), with the lattice at
+// Mach 0.25 (docs/validation.md).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -101,6 +110,17 @@ std::size_t levels(const nlohmann::json& s) {
   return s.at("stages").size() + (s.contains("interrupted_stage") ? 1 : 0);
 }
 
+// The limits on the lattice: Mach below 0.1 over the whole run, and
+// once the flow has settled (the second half of each constant-pressure
+// segment) the fluid mass drifting by less than 0.1 %.
+void expect_numerics(const nlohmann::json& s, const std::string& what) {
+  EXPECT_LT(s.at("numerics").at("max_mach").get<double>(), 0.1) << what;
+  for (const auto& st : s.at("stages")) {
+    if (st.at("fluid_mass_drift").is_null()) continue;
+    EXPECT_LT(st["fluid_mass_drift"].get<double>(), 1e-3) << what << ", level of " << st.at("stress") << " Pa";
+  }
+}
+
 void expect_conserved(const nlohmann::json& s, const std::string& what) {
   EXPECT_EQ(s.at("grains_remaining").get<std::uint64_t>() + s.at("produced_total").get<std::uint64_t>(),
             s.at("specimen").at("grains_after_drilling").get<std::uint64_t>())
@@ -108,14 +128,13 @@ void expect_conserved(const nlohmann::json& s, const std::string& what) {
 }
 
 TEST(SandProduction, UnbondedProducesMoreThanBonded) {
-  using bdl::test::Allow;
   const std::string c12 = "--set dem.specimen.cavity_diameter=0.012 ";
   std::uint64_t pu = 0, pb = 0;
   for (int seed : kSeeds) {
     const std::string tag = std::to_string(seed);
-    const auto u = run_case("U-s" + tag, c12 + "--set dem.bond=null " + seeded(seed), Allow::lattice_failure);
+    const auto u = run_case("U-s" + tag, c12 + "--set dem.bond=null " + seeded(seed));
     const auto b2 = run_case("B2-s" + tag, c12 + "--set 'dem.bond={tensile_strength: 500, shear_strength: 500}' " +
-                                               seeded(seed), Allow::lattice_failure);
+                                               seeded(seed));
     // Over the stages both ran (a catastrophic stage ends a run early).
     const std::size_t m = std::min(levels(u), levels(b2));
     const std::uint64_t nu = produced_by_stage(u, m), nb = produced_by_stage(b2, m);
@@ -125,19 +144,20 @@ TEST(SandProduction, UnbondedProducesMoreThanBonded) {
     pb += nb;
     expect_conserved(u, "unbonded, seed " + tag);
     expect_conserved(b2, "B2, seed " + tag);
+    expect_numerics(u, "unbonded, seed " + tag);
+    expect_numerics(b2, "B2, seed " + tag);
   }
   EXPECT_GT(pu, pb);
 }
 
 TEST(SandProduction, LargerCavityProducesMoreAndTensileBreaksLieNearer) {
-  using bdl::test::Allow;
   std::uint64_t small = 0, large = 0, after_first = 0;
   int initiated_first = 0;
   for (int seed : kSeeds) {
     const std::string tag = std::to_string(seed);
-    const auto b1 = run_case("B1-s" + tag, seeded(seed), Allow::lattice_failure);
+    const auto b1 = run_case("B1-s" + tag, seeded(seed));
     const auto wide =
-        run_case("B1c12-s" + tag, "--set dem.specimen.cavity_diameter=0.012 " + seeded(seed), Allow::lattice_failure);
+        run_case("B1c12-s" + tag, "--set dem.specimen.cavity_diameter=0.012 " + seeded(seed));
     const std::uint64_t ns = produced_by_stage(b1, 2), nl = produced_by_stage(wide, 2);
     std::printf("seed %d, B1, by the end of 50 kPa: 8 mm %llu, 12 mm %llu%s\n", seed,
                 static_cast<unsigned long long>(ns), static_cast<unsigned long long>(nl),
@@ -146,6 +166,8 @@ TEST(SandProduction, LargerCavityProducesMoreAndTensileBreaksLieNearer) {
     large += nl;
     expect_conserved(b1, "B1, seed " + tag);
     expect_conserved(wide, "B1, 12 mm, seed " + tag);
+    expect_numerics(b1, "B1, seed " + tag);
+    expect_numerics(wide, "B1, 12 mm, seed " + tag);
     after_first += produced_by_stage(b1, 2) - produced_by_stage(b1, 1);
     if (b1.at("initiation_stress") == 25e3) ++initiated_first;
     ASSERT_EQ(b1.at("stages").size(), 2u) << "seed " << tag << ": the 8 mm B1 ring did not finish both levels";
@@ -182,6 +204,8 @@ TEST(SandProduction, NativeAndLiggghtsBackendsProduceAlikeFromOneCaseFile) {
                                       "/cases/liggghts/monolayer_2d.in");
   expect_conserved(native, "native");
   expect_conserved(lg, "liggghts");
+  expect_numerics(native, "native");
+  expect_numerics(lg, "liggghts");
   EXPECT_EQ(native.at("specimen").at("grains_after_drilling"), lg.at("specimen").at("grains_after_drilling"))
       << "the two backends start from different packings";
   ASSERT_EQ(native.at("stages").size(), 1u);

@@ -136,7 +136,8 @@ TEST(Orchestrator, ARefusedConfigurationFailsWithOneLine) {
 // run as failed, with what it failed in kept: the last row, a last fluid and
 // particle snapshot, the interrupted stage (outside `stages`, which a sweep
 // reads as completed levels) and the numerics. 30 kPa across a 150-disc ring
-// passes Mach 0.3 within a few hundred cycles.
+// passes Mach 0.3 within a few hundred cycles on the study's lattice time
+// step (tau = 0.521, BGK); the case's own tau = 0.5105 carries it (Mach 0.28).
 TEST(Orchestrator, AFlowTheLatticeCannotCarryEndsTheRunWithItsLastState) {
   TempDir tmp;
   const fs::path out = tmp.path() / "sp";
@@ -144,7 +145,8 @@ TEST(Orchestrator, AFlowTheLatticeCannotCarryEndsTheRunWithItsLastState) {
                                      " --out " + quote(out.string()) +
                                      " --set dem.particles.count=150 --set dem.specimen.outer_radius=0.018"
                                      " --set dem.specimen.cavity_diameter=0.006 --set 'schedule.confining_stress=[25e3]'"
-                                     " --set 'schedule.pressure_ramp=[30e3]' --set output.snapshot_every=100000");
+                                     " --set 'schedule.pressure_ramp=[30e3]' --set output.snapshot_every=100000"
+                                     " --set lbm.tau=0.521 --set lbm.collision=bgk");
   EXPECT_EQ(r.status.code, 1) << r.status.describe() << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find("the lattice cannot carry this flow"), std::string::npos) << r.err;
