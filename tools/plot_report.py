@@ -431,8 +431,9 @@ def plot_bond_map(run: Run) -> list[Path]:
                        Patch(facecolor=palette[3], edgecolor="0.5", label="no bond left")],
               loc="upper right", fontsize=8)
     cycle = snap.stem.split("_")[-1].lstrip("0") or "0"
+    # Two lines: with a long run name one would run past the figure's edge.
     ax.set_title(f"{run.name}: bond state at cycle {cycle}" +
-                 (f" ({spec.get('grains_after_drilling')} grains after drilling)" if spec else ""))
+                 (f"\n{spec.get('grains_after_drilling')} grains after drilling" if spec else ""))
     return [save(fig, run.dir / "bond_map.png")]
 
 
