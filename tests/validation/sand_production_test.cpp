@@ -87,28 +87,23 @@ namespace fs = std::filesystem;
 constexpr int kSeeds[] = {1, 2, 3};
 const char* kTwoLevels = "--set 'schedule.confining_stress=[25e3, 50e3]'";
 
-nlohmann::json run_case(const std::string& tag, const std::string& extra,
-                        bdl::test::Allow allow = bdl::test::Allow::only_ok) {
+nlohmann::json run_case(const std::string& tag, const std::string& extra) {
   return bdl::test::run_orchestrator_case(BDL_ORCHESTRATOR_EXE, BDL_SOURCE_DIR, "cases/ci/sand_production.yaml",
-                                          "sp-" + tag, std::string(kTwoLevels) + " " + extra, allow);
+                                          "sp-" + tag, std::string(kTwoLevels) + " " + extra);
 }
 
 std::string seeded(int seed) { return "--set seed=" + std::to_string(seed); }
 
-// Produced over the first `stages` levels; a level the lattice cut short
-// counts what it produced.
+// Produced over the first `stages` levels (a run that turned catastrophic
+// has fewer).
 std::uint64_t produced_by_stage(const nlohmann::json& s, std::size_t stages) {
   std::uint64_t n = 0;
   const std::size_t done = s.at("stages").size();
   for (std::size_t k = 0; k < stages && k < done; ++k) n += s["stages"][k].at("produced").get<std::uint64_t>();
-  if (done < stages && s.contains("interrupted_stage")) n += s["interrupted_stage"].at("produced").get<std::uint64_t>();
   return n;
 }
 
-// Levels a run reached, the one cut short included.
-std::size_t levels(const nlohmann::json& s) {
-  return s.at("stages").size() + (s.contains("interrupted_stage") ? 1 : 0);
-}
+std::size_t levels(const nlohmann::json& s) { return s.at("stages").size(); }
 
 // The limits on the lattice: Mach below 0.1 over the whole run, and
 // once the flow has settled (the second half of each constant-pressure
@@ -159,9 +154,8 @@ TEST(SandProduction, LargerCavityProducesMoreAndTensileBreaksLieNearer) {
     const auto wide =
         run_case("B1c12-s" + tag, "--set dem.specimen.cavity_diameter=0.012 " + seeded(seed));
     const std::uint64_t ns = produced_by_stage(b1, 2), nl = produced_by_stage(wide, 2);
-    std::printf("seed %d, B1, by the end of 50 kPa: 8 mm %llu, 12 mm %llu%s\n", seed,
-                static_cast<unsigned long long>(ns), static_cast<unsigned long long>(nl),
-                wide.contains("interrupted_stage") ? " (12 mm: the lattice failed first)" : "");
+    std::printf("seed %d, B1, by the end of 50 kPa: 8 mm %llu, 12 mm %llu\n", seed,
+                static_cast<unsigned long long>(ns), static_cast<unsigned long long>(nl));
     small += ns;
     large += nl;
     expect_conserved(b1, "B1, seed " + tag);

@@ -14,19 +14,10 @@
 
 namespace bdl::test {
 
-// What a run may end as besides "ok".
-enum class Allow {
-  only_ok,
-  // The flow outgrew the lattice (Mach past 0.3, status "failed" with
-  // `interrupted_stage`): a sand production outcome in its own right, as the
-  // ring that produces most opens the widest flow paths.
-  lattice_failure,
-};
-
 // `case_file` is relative to the source tree; `tag` names the run folder.
 inline nlohmann::json run_orchestrator_case(const std::string& orchestrator, const std::string& source_dir,
                                             const std::string& case_file, const std::string& tag,
-                                            const std::string& extra = "", Allow allow = Allow::only_ok) {
+                                            const std::string& extra = "") {
   namespace fs = std::filesystem;
   const fs::path out = fs::temp_directory_path() / ("bdl-validation-" + tag + "-" + std::to_string(::getpid()));
   const std::string cmd = orchestrator + " run " + source_dir + "/" + case_file + " --out " + out.string() + " " +
@@ -35,13 +26,8 @@ inline nlohmann::json run_orchestrator_case(const std::string& orchestrator, con
   std::ifstream in(out / "summary.json");
   nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << "no summary.json in " << out;
-  const bool lattice_failed = !j.is_discarded() && j.value("status", "") == "failed" &&
-                              j.value("error", "").find("the lattice cannot carry this flow") != std::string::npos &&
-                              j.contains("interrupted_stage");
-  if (!(allow == Allow::lattice_failure && lattice_failed)) {
-    EXPECT_EQ(rc, 0) << cmd << "\n(see " << out.string() << ".log)";
-    if (!j.is_discarded()) EXPECT_EQ(j.value("status", ""), "ok") << out;
-  }
+  EXPECT_EQ(rc, 0) << cmd << "\n(see " << out.string() << ".log)";
+  if (!j.is_discarded()) EXPECT_EQ(j.value("status", ""), "ok") << out;
   if (!::testing::Test::HasFailure()) {
     fs::remove_all(out);
     fs::remove(out.string() + ".log");
