@@ -230,6 +230,56 @@ nlohmann::ordered_json run_native(NativeSpecimen& s, const NativeParams& np) {
   return j;
 }
 
+// One and `threads` threads in turn on the same trajectory (the stepping is
+// the same to the bit for any count), `rounds` times, each segment
+// `cycles / (2 rounds)` long: on a machine whose speed drifts from minute to
+// minute, each round's ratio compares neighbours in time. The median round is
+// the figure.
+nlohmann::ordered_json run_scaling(NativeSpecimen& s, const NativeParams& np, int rounds) {
+  dem::World& w = s.world;
+  const std::uint64_t segment = std::max<std::uint64_t>(1, np.cycles / (2 * static_cast<std::uint64_t>(rounds)));
+  std::uint64_t loaded_at = w.cycle();
+  s.ring.detect(w);
+  s.ring.apply(w, np.ring_stress);
+  const auto rate_with = [&](int threads) {
+    w.set_threads(threads);
+    const auto t0 = Clock::now();
+    for (std::uint64_t k = 0; k < segment; ++k) {
+      if (w.cycle() - loaded_at >= np.reload_every) {
+        s.ring.detect(w);
+        s.ring.apply(w, np.ring_stress);
+        loaded_at = w.cycle();
+      }
+      w.step(s.dt);
+    }
+    return static_cast<double>(w.size()) * static_cast<double>(segment) / seconds_since(t0);
+  };
+  nlohmann::ordered_json one = nlohmann::json::array(), many = nlohmann::json::array();
+  std::vector<double> ratios;
+  for (int r = 0; r < rounds; ++r) {
+    const double a = rate_with(1), b = rate_with(np.threads);
+    one.push_back(a);
+    many.push_back(b);
+    ratios.push_back(b / a);
+  }
+  w.set_threads(np.threads);
+  std::vector<double> sorted = ratios;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t n = sorted.size();
+  const double median = n % 2 == 1 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+  nlohmann::ordered_json j;
+  j["threads"] = np.threads;
+  j["rounds"] = rounds;
+  j["cycles_per_segment"] = segment;
+  j["particle_steps_per_s_1_thread"] = one;
+  j["particle_steps_per_s_threads"] = many;
+  j["ratio_per_round"] = ratios;
+  j["ratio_median"] = median;
+  std::cerr << "dem_bench: native: " << np.threads << " threads against 1, " << rounds << " rounds of " << segment
+            << " cycles each: median ratio " << median << "\n";
+  return j;
+}
+
 // ---- peer ---------------------------------------------------------------------
 
 struct PeerParams {
@@ -368,6 +418,7 @@ int main(int argc, char** argv) {
   NativeParams np;
   PeerParams pp;
   bool no_peer = false, peer_only = false;
+  int scaling_rounds = 0;
   app.add_option("--grains", np.grains, "grains placed (the peer gets about as many spheres)");
   app.add_option("--threads", np.threads, "native DEM threads (the peer runs one)")->check(CLI::PositiveNumber);
   app.add_option("--cycles", np.cycles, "timed cycles (both)")->check(CLI::PositiveNumber);
@@ -377,7 +428,15 @@ int main(int argc, char** argv) {
           std::map<std::string, dem::BondModel>{{"contact", dem::BondModel::contact}, {"beam", dem::BondModel::beam}}));
   app.add_flag("--no-peer", no_peer, "skip LIGGGHTS");
   app.add_flag("--peer-only", peer_only, "skip the native DEM (and its preparation)");
+  app.add_option("--scaling", scaling_rounds,
+                 "after the timed loop, time 1 and --threads threads in turn on the same run, this many rounds "
+                 "of --cycles / (2 rounds) cycles each")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
+  if (scaling_rounds > 0 && np.threads < 2) {
+    std::cerr << "dem_bench: --scaling compares --threads with one thread: give --threads 2 or more\n";
+    return 2;
+  }
   pp.spheres = np.grains;
   pp.cycles = np.cycles;
 
@@ -413,6 +472,7 @@ int main(int argc, char** argv) {
         run_peer();
         out["native"] = run_native(specimen, np);
         run_peer();
+        if (scaling_rounds > 0) out["native_scaling"] = run_scaling(specimen, np, scaling_rounds);
       }
 #ifdef BDL_DEM_BENCH_LIGGGHTS
       if (peer) out["liggghts"] = peer->describe();

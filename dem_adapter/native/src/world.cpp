@@ -961,6 +961,12 @@ World& World::operator=(World&&) noexcept = default;
 
 const WorldParams& World::params() const { return impl_->params; }
 
+void World::set_threads(int threads) {
+  if (threads < 1) throw std::invalid_argument("dem: threads must be >= 1");
+  impl_->params.threads = threads;
+  impl_->scratch.resize(static_cast<std::size_t>(threads));
+}
+
 void World::set_material(const MaterialParams& material) {
   check_material(material);
   impl_->params.material = material;

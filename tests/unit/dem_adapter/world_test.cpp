@@ -114,8 +114,9 @@ std::vector<unsigned char> run_assembly(int threads, int steps) {
 }
 
 // A dense specimen: 200 octagons placed and compacted in a ring, bonded with
-// 50 N bonds, then loaded at three times the compaction stress.
-std::vector<unsigned char> run_specimen(int threads) {
+// 50 N bonds, then loaded at three times the compaction stress. With
+// `alternate` the loaded steps switch between one and two threads every 250.
+std::vector<unsigned char> run_specimen(int threads, bool alternate = false) {
   WorldParams p;
   p.threads = threads;
   World w(p);
@@ -131,7 +132,10 @@ std::vector<unsigned char> run_specimen(int threads) {
   EXPECT_GT(w.bond_all_contacts({50, 50}), 100u);
   boundary.apply(w, 3 * c.stress);
   const double dt = w.stable_time_step(0.2);
-  for (int k = 0; k < 1500; ++k) w.step(dt);
+  for (int k = 0; k < 1500; ++k) {
+    if (alternate && k % 250 == 0) w.set_threads(k / 250 % 2 == 0 ? 1 : 2);
+    w.step(dt);
+  }
   std::cout << "[ measured ] specimen: " << w.contacts().size() << " contacts, " << w.bonds_intact()
             << " bonds intact, " << w.events().size() << " broken\n";
   EXPECT_GT(w.events().size(), 5u);
@@ -160,6 +164,12 @@ TEST(World, SameInputsGiveBitIdenticalRuns) {
   EXPECT_EQ(std::memcmp(d.data(), e.data(), d.size()), 0);
   ASSERT_EQ(d.size(), f.size());
   EXPECT_EQ(std::memcmp(d.data(), f.data(), d.size()), 0) << "two threads differ from one";
+  // dem_bench times one and two threads on one trajectory.
+  const auto g = run_specimen(1, true);
+  ASSERT_EQ(d.size(), g.size());
+  EXPECT_EQ(std::memcmp(d.data(), g.data(), d.size()), 0) << "switching the thread count changed the run";
+  World w{WorldParams{}};
+  EXPECT_THROW(w.set_threads(0), std::invalid_argument);
 }
 
 TEST(World, FreeFallFollowsCentralDifference) {

@@ -161,6 +161,10 @@ class World {
   // Replaces the material (e.g. the compaction friction, then the test's).
   // Masses follow a new density.
   void set_material(const MaterialParams& material);
+  // Changes the number of threads between steps (>= 1; std::invalid_argument
+  // otherwise). The states stay the same to the bit (see Determinism above),
+  // so a benchmark can time one and two threads on one trajectory.
+  void set_threads(int threads);
 
   // ---- grains -------------------------------------------------------------
   // Adds a grain with its centroid at (pose.x, pose.y); returns its id.
