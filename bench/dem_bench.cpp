@@ -91,6 +91,10 @@ struct NativeParams {
   double ring_stress = 50e3;          // Pa, the test load
   std::uint64_t reload_every = 500;   // cycles between boundary re-detections (the backend's)
   double time_step_safety = 0.2;
+  // Number the grains row by row of 6 mm cells instead of in placement
+  // order (largest first, anywhere in the disc): a different specimen, to
+  // measure what memory locality is worth (docs/benchmarks.md).
+  bool spatial_order = false;
 };
 
 // Table 2 of the study.
@@ -117,7 +121,16 @@ NativeSpecimen prepare_native(const NativeParams& np) {
   dem::PlacementParams pp;
   pp.count = np.grains;
   pp.seed = np.seed;
-  dem::add_grains(w, dem::place_in_disc(pp, {0, 0}));
+  dem::Placement placement = dem::place_in_disc(pp, {0, 0});
+  if (np.spatial_order) {
+    const double cell = 6e-3;  // m
+    const auto key = [&](const dem::PlacedGrain& g) {
+      return std::pair{std::floor(g.pose.y / cell), std::floor(g.pose.x / cell)};
+    };
+    std::stable_sort(placement.grains.begin(), placement.grains.end(),
+                     [&](const dem::PlacedGrain& a, const dem::PlacedGrain& b) { return key(a) < key(b); });
+  }
+  dem::add_grains(w, placement);
   const double mean_diameter = 0.5 * (pp.sizes.diameter_min + pp.sizes.diameter_max);
   dem::RingBoundary ring({0, 0}, mean_diameter);
   dem::CompactionParams cp;
@@ -145,6 +158,7 @@ NativeSpecimen prepare_native(const NativeParams& np) {
   j["radius_m"] = r.radius;
   j["bonds"] = bonds;
   j["bond_model"] = np.bond_model == dem::BondModel::beam ? "beam" : "contact";
+  j["spatial_order"] = np.spatial_order;
   j["drilled"] = drilled;
   j["bonds_after_drilling"] = bonds_drilled;
   return {std::move(w), ring, dt, std::move(j)};
@@ -428,6 +442,8 @@ int main(int argc, char** argv) {
           std::map<std::string, dem::BondModel>{{"contact", dem::BondModel::contact}, {"beam", dem::BondModel::beam}}));
   app.add_flag("--no-peer", no_peer, "skip LIGGGHTS");
   app.add_flag("--peer-only", peer_only, "skip the native DEM (and its preparation)");
+  app.add_flag("--spatial-order", np.spatial_order,
+               "number the grains row by row of 6 mm cells (a different specimen; memory locality)");
   app.add_option("--scaling", scaling_rounds,
                  "after the timed loop, time 1 and --threads threads in turn on the same run, this many rounds "
                  "of --cycles / (2 rounds) cycles each")
