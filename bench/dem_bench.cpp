@@ -157,21 +157,25 @@ NativeSpecimen prepare_native(const NativeParams& np) {
   j["settled"] = r.settled;
   j["radius_m"] = r.radius;
   j["bonds"] = bonds;
-  j["bond_model"] = np.bond_model == dem::BondModel::beam ? "beam" : "contact";
+  j["bond_model"] = dem::to_string(np.bond_model);
   j["spatial_order"] = np.spatial_order;
   j["drilled"] = drilled;
   j["bonds_after_drilling"] = bonds_drilled;
   return {std::move(w), ring, dt, std::move(j)};
 }
 
+// Finds the boundary grains again and loads them, as the native backend does
+// every `reload_every` cycles; returns the cycle it did so at.
+std::uint64_t reload_ring(NativeSpecimen& s, const NativeParams& np) {
+  s.ring.detect(s.world);
+  s.ring.apply(s.world, np.ring_stress);
+  return s.world.cycle();
+}
+
 nlohmann::ordered_json run_native(NativeSpecimen& s, const NativeParams& np) {
   dem::World& w = s.world;
   std::uint64_t loaded_at = 0;
-  auto reload = [&] {
-    s.ring.detect(w);
-    s.ring.apply(w, np.ring_stress);
-    loaded_at = w.cycle();
-  };
+  auto reload = [&] { loaded_at = reload_ring(s, np); };
   // Contacts per grain, sampled at every reload of the timed loop: all contact
   // records (touching pairs and intact bonds, also those whose grains have a
   // gap) and the touching ones alone.
@@ -252,18 +256,12 @@ nlohmann::ordered_json run_native(NativeSpecimen& s, const NativeParams& np) {
 nlohmann::ordered_json run_scaling(NativeSpecimen& s, const NativeParams& np, int rounds) {
   dem::World& w = s.world;
   const std::uint64_t segment = std::max<std::uint64_t>(1, np.cycles / (2 * static_cast<std::uint64_t>(rounds)));
-  std::uint64_t loaded_at = w.cycle();
-  s.ring.detect(w);
-  s.ring.apply(w, np.ring_stress);
+  std::uint64_t loaded_at = reload_ring(s, np);
   const auto rate_with = [&](int threads) {
     w.set_threads(threads);
     const auto t0 = Clock::now();
     for (std::uint64_t k = 0; k < segment; ++k) {
-      if (w.cycle() - loaded_at >= np.reload_every) {
-        s.ring.detect(w);
-        s.ring.apply(w, np.ring_stress);
-        loaded_at = w.cycle();
-      }
+      if (w.cycle() - loaded_at >= np.reload_every) loaded_at = reload_ring(s, np);
       w.step(s.dt);
     }
     return static_cast<double>(w.size()) * static_cast<double>(segment) / seconds_since(t0);

@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
     head["void_ratio_per_10mm_band"] = e;
   }
   head["bond_strength_n"] = p.bond_strength;
-  head["bond_model"] = p.bond_model == dem::BondModel::beam ? "beam" : "contact";
+  head["bond_model"] = dem::to_string(p.bond_model);
   head["balanced_load"] = p.balanced;
   head["drill_loose"] = p.drill_loose;
   head["local_damping"] = p.local_damping;

@@ -171,9 +171,10 @@ class RingBoundary {
   // and hit it (hard enough to break bonds).
   void set_prefer_touching(bool on) { prefer_touching_ = on; }
   bool prefer_touching() const { return prefer_touching_; }
-  // Balanced (the default): each boundary grain's load less an equal part of
-  // the loads' resultant, so that they add up to no net force, as a uniform
-  // pressure on a closed boundary does. Unbalanced, the sectors' shares leave
+  // Balanced (off by default: DESIGN.md's loads are unbalanced): each
+  // boundary grain's load less an equal part of the loads' resultant, so that
+  // they add up to no net force, as a uniform pressure on a closed boundary
+  // does. Unbalanced, the sectors' shares leave
   // a resultant of about one grain's load, which grows as the ring moves off
   // the centre: a spring that rocks the whole ring about the centre (measured:
   // a 500-grain ring 0.13 mm off, swinging with a period of about 1e5 cycles,

@@ -63,6 +63,8 @@ enum class BondModel {
   beam,
 };
 
+constexpr const char* to_string(BondModel m) { return m == BondModel::beam ? "beam" : "contact"; }
+
 struct BondParams {
   double tensile_strength = 50;  // N, largest tensile normal force a bond carries
   double shear_strength = 50;    // N, largest |shear force| a bond carries
