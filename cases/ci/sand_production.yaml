@@ -27,10 +27,12 @@ lbm:
   spacing: 2.0e-4          # m, the study's
   # The study's 0.521 gives a lattice speed of sound of 12.4 m/s, and grains
   # leaving these small rings (with the fluid they drag) pass Mach 0.1
-  # (0.09-0.22 measured); 0.5105 halves the lattice time step, doubles that
-  # speed (Mach 0.04-0.09 on the same rings) and needs TRT to stay accurate
-  # this near 1/2. Same fluid, same lattice spacing.
-  tau: 0.5105
+  # (0.09-0.22 measured). 0.5105 (24.7 m/s) gave 0.04-0.09 on the suite's
+  # rings but up to 0.119 on the same rings prepared again with the grains
+  # numbered by space (rings that turn catastrophic); 0.5075 (34.6 m/s) keeps
+  # a margin. The lattice time step is 0.36 times the study's, and TRT keeps
+  # it accurate this near 1/2. Same fluid, same lattice spacing.
+  tau: 0.5075
   collision: trt
   density: 803             # kg/m3, Table 4
   viscosity: 3.0e-5        # m2/s

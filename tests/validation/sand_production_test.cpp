@@ -34,18 +34,22 @@
 // the 8 mm cavity against 25, 14, 23 and 8, 41, 39 with the 12 mm one. One
 // specimen in six orders the other way; the sums do not.
 // These figures were measured on the study's lattice time step (tau =
-// 0.521). The case now runs tau = 0.5105 with TRT (half the lattice time
-// step, the same fluid; cases/ci/sand_production.yaml says why), which gives
-// unbonded 12, 40, 39 against B2 7, 16, 6, and B1 9, 3, 15 with the 8 mm
-// cavity against 9, 39, 39 with the 12 mm one. r_tensile < r_shear is
-// checked on every B1 8 mm ring (measured 11.8-16.9 mm against 21.6-23.2 mm).
+// 0.521). At tau = 0.5105 with TRT the same rings gave unbonded 12, 40, 39
+// against B2 7, 16, 6, and B1 9, 3, 15 with the 8 mm cavity against 9, 39,
+// 39 with the 12 mm one. The case now runs tau = 0.5075 (the same fluid;
+// cases/ci/sand_production.yaml says why): unbonded 10, 40, 40 against B2
+// 6, 13, 6; B1 8, 3, 21 with the 8 mm cavity against 8, 40, 39 with the
+// 12 mm one. r_tensile < r_shear is checked on every B1 8 mm ring (measured
+// 11.6-17.3 mm against 21.9-22.9 mm).
 //
 // Every run also checks the numerics (sand production acceptance):
 // the largest Mach number of the run below 0.1, and the fluid mass drift
 // over the second half of each constant-pressure segment below 0.1 %
 // (stages[].fluid_mass_drift, the largest of the level's segments).
-// Measured on the twelve rings: Mach 0.035-0.092, drift 0.003-0.078 %; with
-// tau = 0.521 the same rings gave Mach 0.087-0.219 and drift 0.06-0.26 %.
+// Measured on the twelve rings: Mach 0.023-0.078, drift 0.006-0.047 %. At
+// tau = 0.5105 these rings gave 0.035-0.092, and the same recipe with the
+// grains numbered by space (other specimens) up to 0.119; at tau = 0.521,
+// 0.087-0.219 and drift 0.06-0.26 %.
 //
 // The two DEM backends on one case (cases/ci/sand_production_unbonded.yaml:
 // the same ring with discs and no bonds; the liggghts run changes only
@@ -60,8 +64,9 @@
 // grains: two independent Poisson counts of ten differ by more than 4 one
 // time in five, and the damping models differ, so tighter would test
 // chance; a lost force scale or a produced grain left in one solver shows
-// as a factor of several. Measured: native 4, 5, 9 and LIGGGHTS 4, 5, 11
-// after the three segments (4, 5, 9 and 4, 7, 13 with tau = 0.521). Beyond
+// as a factor of several. Measured: native 4, 5, 6 and LIGGGHTS 4, 7, 10
+// after the three segments (4, 5, 9 and 4, 5, 11 at tau = 0.5105; 4, 5, 9
+// and 4, 7, 13 with tau = 0.521). Beyond
 // 25 kPa they part (measured with tau = 0.521): at 50 kPa native adds 2
 // grains and the LIGGGHTS ring turns catastrophic (27), with the lattice at
 // Mach 0.25 (docs/validation.md).
@@ -73,6 +78,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -109,11 +115,16 @@ std::size_t levels(const nlohmann::json& s) { return s.at("stages").size(); }
 // once the flow has settled (the second half of each constant-pressure
 // segment) the fluid mass drifting by less than 0.1 %.
 void expect_numerics(const nlohmann::json& s, const std::string& what) {
-  EXPECT_LT(s.at("numerics").at("max_mach").get<double>(), 0.1) << what;
+  const double mach = s.at("numerics").at("max_mach").get<double>();
+  EXPECT_LT(mach, 0.1) << what;
+  double drift = 0;
   for (const auto& st : s.at("stages")) {
     if (st.at("fluid_mass_drift").is_null()) continue;
+    drift = std::max(drift, st["fluid_mass_drift"].get<double>());
     EXPECT_LT(st["fluid_mass_drift"].get<double>(), 1e-3) << what << ", level of " << st.at("stress") << " Pa";
   }
+  std::cout << "[ measured ] " << what << ": max Mach " << mach << ", largest fluid mass drift " << 100 * drift
+            << " %\n";
 }
 
 void expect_conserved(const nlohmann::json& s, const std::string& what) {

@@ -137,7 +137,8 @@ TEST(Orchestrator, ARefusedConfigurationFailsWithOneLine) {
 // particle snapshot, the interrupted stage (outside `stages`, which a sweep
 // reads as completed levels) and the numerics. 30 kPa across a 150-disc ring
 // passes Mach 0.3 within a few hundred cycles on the study's lattice time
-// step (tau = 0.521, BGK); the case's own tau = 0.5105 carries it (Mach 0.28).
+// step (tau = 0.521, BGK), which the test therefore sets; at tau = 0.5105 the
+// lattice carried it (Mach 0.28), and the case's own tau is lower still.
 TEST(Orchestrator, AFlowTheLatticeCannotCarryEndsTheRunWithItsLastState) {
   TempDir tmp;
   const fs::path out = tmp.path() / "sp";
