@@ -218,7 +218,11 @@ TEST(RingSpecimen, BeamBond50HoldWithBalancedLoadsKeepsTheCavityClearAndComesToR
 // cavity drilled with the loose grains of its face, 100 000 cycles at
 // 12.5 kPa. Measured here: 16 loose grains drilled, none enters (closest
 // centre 10.28 mm), decay 2.4e3, 49 s; with bench/ring_load_study (the
-// coupled run's time step, reload every 500 cycles) decay 1.8e3.
+// coupled run's time step, reload every 500 cycles) decay 1.8e3. The
+// specimen matters: the same recipe with seeds 1 and 2 decays by 6865 and
+// 414, and in every seed all of the end's kinetic energy is in rattlers (no
+// contact, no bond) at 0.1-1.3 mm/s, while the grains with a contact decay
+// by 3e6 and more (dem_adapter/README.md, "Not done yet").
 TEST(RingSpecimen, FullScaleBeamBondedRingHoldsItsCavityClearAndComesToRest) {
   HoldSetup full{500, BondModel::beam, true, true};
   full.grains = 2000;
