@@ -123,6 +123,15 @@ Hold prepare_and_hold(const HoldSetup& setup, CompactionResult& compacted) {
   h.ke_end = w.kinetic_energy();
   for (std::size_t i = 0; i < w.size(); ++i)
     if (std::hypot(w.x()[i], w.y()[i]) < setup.cavity_radius) ++h.inside_end;
+  // Where the energy left at the end is: the grains touching another (the
+  // skeleton) against the rattlers, which local damping cannot slow.
+  std::vector<char> touching(w.size(), 0);
+  for (const Contact& c : w.contacts()) touching[w.index_of(c.a)] = touching[w.index_of(c.b)] = 1;
+  double ke_skeleton = 0;
+  for (std::size_t i = 0; i < w.size(); ++i)
+    if (touching[i])
+      ke_skeleton += 0.5 * w.mass()[i] * (w.vx()[i] * w.vx()[i] + w.vy()[i] * w.vy()[i]) +
+                     0.5 * w.inertia()[i] * w.omega()[i] * w.omega()[i];
   std::cout << "[ measured ] ring " << setup.grains << ", " << (setup.bonds == BondModel::beam ? "beam" : "contact")
             << " bonds of " << setup.bond_strength << " N, " << (setup.balanced ? "balanced" : "unbalanced")
             << " loads: void ratio " << compacted.void_ratio << " (stage 1 " << compacted.compaction_void_ratio
@@ -131,7 +140,8 @@ Hold prepare_and_hold(const HoldSetup& setup, CompactionResult& compacted) {
             << w.size() << " left; hold " << setup.cycles << " cycles: KE peak " << h.ke_peak << " J, end "
             << h.ke_end << " J, decay " << h.ke_peak / h.ke_end << ", closest centre " << h.r_min
             << " m, broken bonds " << w.bonds_broken(BreakType::tensile) << " tensile, "
-            << w.bonds_broken(BreakType::shear) << " shear\n";
+            << w.bonds_broken(BreakType::shear) << " shear; grains with a contact end at " << ke_skeleton
+            << " J (decay " << h.ke_peak / ke_skeleton << "), the rest in grains without one\n";
   return h;
 }
 
