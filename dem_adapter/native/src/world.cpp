@@ -693,7 +693,7 @@ struct World::Impl {
     const std::int64_t nc = static_cast<std::int64_t>(cand.size());
     const std::int64_t n = static_cast<std::int64_t>(x.size());
     const int threads = params.threads;
-#pragma omp parallel num_threads(threads) if (threads > 1 && nc > 512)
+#pragma omp parallel num_threads(threads) if (threads > 1 && static_cast<std::size_t>(nc) > params.parallel_min_pairs)
     {
       ClipScratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())].s;
 #pragma omp for schedule(static)

@@ -40,6 +40,7 @@ Wall make_wall(Vec2 point, Vec2 normal, double length) {
 std::vector<unsigned char> run_assembly(int threads, int steps) {
   WorldParams p;
   p.threads = threads;
+  p.parallel_min_pairs = 0;  // small: the threads would otherwise not start
   p.gravity = {0, -9.81};
   p.material.normal_viscous_damping = 0.05;
   p.material.shear_viscous_damping = 0.02;
@@ -119,6 +120,9 @@ std::vector<unsigned char> run_assembly(int threads, int steps) {
 std::vector<unsigned char> run_specimen(int threads, bool alternate = false) {
   WorldParams p;
   p.threads = threads;
+  // About 440 candidate pairs, below the default 512 at which a step starts
+  // its threads: without this the two-thread runs stepped on one.
+  p.parallel_min_pairs = 0;
   World w(p);
   PlacementParams pp;
   pp.count = 200;

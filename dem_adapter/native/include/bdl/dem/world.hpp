@@ -23,6 +23,7 @@
 // grain indices) and every sum runs in that order.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -80,6 +81,10 @@ struct WorldParams {
   // when a grain has moved more than skin/2 since the last build.
   double verlet_skin = 0;
   int threads = 1;  // OpenMP threads of the contact loop (results do not depend on it)
+  // Below this many candidate pairs a step runs on one thread whatever
+  // `threads` says: starting the threads would cost more than they save.
+  // Tests set 0 to run the threaded path on small assemblies.
+  std::size_t parallel_min_pairs = 512;
 };
 
 // Pose of a grain: its centroid and the rotation of its body frame.
