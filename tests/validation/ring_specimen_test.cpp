@@ -132,7 +132,7 @@ Hold prepare_and_hold(const HoldSetup& setup, CompactionResult& compacted) {
     if (touching[i])
       ke_skeleton += 0.5 * w.mass()[i] * (w.vx()[i] * w.vx()[i] + w.vy()[i] * w.vy()[i]) +
                      0.5 * w.inertia()[i] * w.omega()[i] * w.omega()[i];
-  std::cout << "[ measured ] ring " << setup.grains << ", " << (setup.bonds == BondModel::beam ? "beam" : "contact")
+  std::cout << "[ measured ] ring " << setup.grains << ", " << to_string(setup.bonds)
             << " bonds of " << setup.bond_strength << " N, " << (setup.balanced ? "balanced" : "unbalanced")
             << " loads: void ratio " << compacted.void_ratio << " (stage 1 " << compacted.compaction_void_ratio
             << " in " << compacted.compaction_cycles << " cycles, " << compacted.cycles << " in all), radius "

@@ -186,7 +186,7 @@ TEST_P(EachBondModel, HoldsBelowTheStrength) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Bond, EachBondModel, ::testing::Values(BondModel::contact, BondModel::beam),
-                         [](const auto& p) { return p.param == BondModel::beam ? "beam" : "contact"; });
+                         [](const auto& p) { return std::string(to_string(p.param)); });
 
 // The beam's moment: grain 1 turned by `turn` about its centroid; both
 // driven, so one step's forces are those of this pose. Its torque is the
