@@ -18,8 +18,18 @@ add_library(bdl_orchestrator
   src/sedimentation.cpp
   src/signals.cpp)
 add_library(bdl::orchestrator ALIAS bdl_orchestrator)
+# The commit the binaries were built from, for the versions a run records
+# (refreshed at every build, not only at configure time).
+set(BDL_BUILD_ID_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/bdl_build_id.hpp)
+add_custom_target(bdl_build_id
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${BDL_BUILD_ID_HEADER}
+          -P ${PROJECT_SOURCE_DIR}/cmake/BuildId.cmake
+  BYPRODUCTS ${BDL_BUILD_ID_HEADER}
+  COMMENT "build id"
+  VERBATIM)
+add_dependencies(bdl_orchestrator bdl_build_id)
 target_include_directories(bdl_orchestrator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(bdl_orchestrator
   PUBLIC bdl::protocol nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp CLI11::CLI11 spdlog::spdlog fmt::fmt bdl::warnings)

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include "bdl/orchestrator/case.hpp"
@@ -49,6 +50,7 @@ struct SweepItem {
   std::string case_path;
   std::string dir;
   std::string log;
+  std::string case_yaml;  // the case as its run would record it (case.yaml)
   bool loadable = false;
   std::optional<ChildProcess> child;
   std::chrono::steady_clock::time_point started;
@@ -102,7 +104,44 @@ std::string write_sweep_table(const std::vector<SweepItem>& items) {
   return out.string();
 }
 
+// The text without its comment lines (those starting with '#').
+std::string without_comment_lines(const std::string& text) {
+  std::string out, line;
+  std::istringstream in(text);
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '#') continue;
+    out += line;
+    out += '\n';
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml) {
+  const fs::path d(dir);
+  std::ifstream in(d / "summary.json");
+  if (!in) return "no summary.json";
+  const auto s = nlohmann::json::parse(in, nullptr, false);
+  if (s.is_discarded() || !s.is_object()) return "summary.json is not readable";
+  const std::string status = s.contains("status") && s["status"].is_string() ? s["status"].get<std::string>() : "";
+  if (status != "ok") return "its last run is " + (status.empty() ? std::string("of unknown status") : status);
+  const auto recorded = [&](const char* key) {
+    if (!s.contains("versions") || !s["versions"].is_object()) return std::string();
+    const auto& v = s["versions"];
+    return v.contains(key) && v[key].is_string() ? v[key].get<std::string>() : std::string();
+  };
+  if (recorded("bdl") != version() || recorded("build") != build_id()) {
+    const std::string was = recorded("bdl").empty() ? "an unrecorded build" : recorded("bdl") + " build " +
+                                                                                   (recorded("build").empty() ? "?" : recorded("build"));
+    return std::string("it was run by ") + was + ", this is " + version() + " build " + build_id();
+  }
+  std::ifstream c(d / "case.yaml", std::ios::binary);
+  if (!c) return "no case.yaml";
+  const std::string was((std::istreambuf_iterator<char>(c)), std::istreambuf_iterator<char>());
+  if (without_comment_lines(was) != without_comment_lines(case_yaml)) return "the case differs from the one it ran";
+  return "";
+}
 
 int sweep_command(const SweepOptions& o) {
   std::vector<SweepItem> items;
@@ -117,6 +156,7 @@ int sweep_command(const SweepOptions& o) {
       ++problems;
     } else {
       it.dir = output_dir_of(*r.value);
+      it.case_yaml = emit_case_yaml(*r.value);
       const std::string key = fs::weakly_canonical(fs::absolute(it.dir)).string();
       if (auto prev = dirs.find(key); prev != dirs.end()) {
         error_line(path + " and " + prev->second + " both write to " + it.dir);
@@ -129,10 +169,28 @@ int sweep_command(const SweepOptions& o) {
     items.push_back(std::move(it));
   }
   if (problems) return error_line("sweep not started: " + std::to_string(problems) + " case(s) have problems");
+  std::vector<bool> skip(items.size(), false);
+  if (o.skip_done) {
+    if (std::string(build_id()).ends_with("-dirty")) {
+      spdlog::warn("--skip-done: this build is of a modified tree ({}); a run by another modified build of the "
+                   "same commit counts as done",
+                   build_id());
+    }
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string why = sweep_rerun_reason(items[i].dir, items[i].case_yaml);
+      skip[i] = why.empty();
+      if (skip[i]) {
+        spdlog::info("[{}/{}] {}: done before, not run again ({})", i + 1, items.size(), items[i].case_path,
+                     items[i].dir);
+      } else if (fs::exists(items[i].dir)) {
+        spdlog::info("[{}/{}] {}: runs again: {}", i + 1, items.size(), items[i].case_path, why);
+      }
+    }
+  }
 
   const std::string self = self_executable();
   const std::size_t total = items.size();
-  std::size_t next = 0, running = 0, done = 0, failed = 0;
+  std::size_t next = 0, running = 0, done = 0, failed = 0, skipped = 0;
   SignalScope signals;
   auto label = [&](std::size_t i) {
     return "[" + std::to_string(i + 1) + "/" + std::to_string(total) + "] " + items[i].case_path;
@@ -148,6 +206,13 @@ int sweep_command(const SweepOptions& o) {
     }
     while (running < o.jobs && next < total) {
       auto& it = items[next];
+      if (skip[next]) {
+        it.status = ExitStatus{true, 0, 0};
+        ++done;
+        ++skipped;
+        ++next;
+        continue;
+      }
       std::error_code ec;
       fs::create_directories(it.dir, ec);
       it.log = (fs::path(it.dir) / "run.log").string();
@@ -202,7 +267,11 @@ int sweep_command(const SweepOptions& o) {
   if (failed) {
     return error_line(std::to_string(failed) + " of " + std::to_string(total) + " cases failed");
   }
-  spdlog::info("all {} cases ok", total);
+  if (skipped) {
+    spdlog::info("all {} cases ok ({} run now, {} done before)", total, total - skipped, skipped);
+  } else {
+    spdlog::info("all {} cases ok", total);
+  }
   return 0;
 }
 
@@ -257,7 +326,7 @@ int main_cli(int argc, char** argv) {
   setup_logging();
   CLI::App app{"bdl orchestrator: runs coupled DEM-LBM cases (sand production and its validation tests)",
                "orchestrator"};
-  app.set_version_flag("--version", std::string("bdl ") + version());
+  app.set_version_flag("--version", std::string("bdl ") + version() + " (build " + build_id() + ")");
   app.require_subcommand(1);
 
   RunOptions run;
@@ -290,6 +359,8 @@ int main_cli(int argc, char** argv) {
   sweep_cmd->add_option("--set", sweep.overrides, "override a key in every case (repeatable)")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
+  sweep_cmd->add_flag("--skip-done", sweep.skip_done,
+                      "do not run again a case whose folder holds a finished (ok) run of the same case by this build");
 
   std::string report_dir;
   auto* report_cmd = app.add_subcommand(

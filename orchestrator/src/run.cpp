@@ -25,6 +25,7 @@
 #include "bdl/orchestrator/sedimentation.hpp"
 #include "bdl/orchestrator/signals.hpp"
 #include "bdl/protocol/transport.hpp"
+#include "bdl_build_id.hpp"
 #include "cli_util.hpp"
 
 namespace bdl::orchestrator {
@@ -33,6 +34,7 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
 const char* version() { return BDL_VERSION_STRING; }
+const char* build_id() { return BDL_BUILD_ID; }
 
 namespace {
 
@@ -56,6 +58,7 @@ bool is_coupled(Kind k) {
 json versions(const std::string& server_version, const std::string& dem_version) {
   json v;
   v["bdl"] = version();
+  v["build"] = build_id();
   v["protocol"] = protocol::kProtocolVersion;
   if (!server_version.empty()) v["lbm_server"] = server_version;
   if (!dem_version.empty()) v["dem_adapter"] = dem_version;

@@ -260,10 +260,34 @@ TEST(Orchestrator, SweepRunsEachCaseInItsOwnFolder) {
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 3) << table;
   EXPECT_NE(table.find("relative_error_u_max"), std::string::npos) << table;
   EXPECT_NE(table.find("poiseuille_trt_h5mm"), std::string::npos) << table;
-  // A failing case makes the sweep fail.
-  const auto bad = run(tmp.path(), "sweep " + cases + " --set lbm.tau=0.95");
+  // --skip-done: both folders hold finished runs of the same cases by this
+  // build, so nothing runs (run.log is not rewritten) ...
+  const fs::path bgk_log = tmp.path() / "results/poiseuille_bgk_h5mm/run.log";
+  const auto log_time = fs::last_write_time(bgk_log);
+  const auto again = run(tmp.path(), "sweep " + cases + " --jobs 2 --skip-done");
+  ASSERT_TRUE(again.status.success()) << again.err << again.out;
+  EXPECT_NE(again.out.find("all 2 cases ok (0 run now, 2 done before)"), std::string::npos) << again.out;
+  EXPECT_EQ(fs::last_write_time(bgk_log), log_time);
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 3);
+  EXPECT_EQ(slurp(tmp.path() / "results" / "sweep.csv"), table);
+  // ... except a case whose last run did not finish.
+  {
+    const fs::path s = tmp.path() / "results/poiseuille_trt_h5mm/summary.json";
+    auto j = summary(tmp.path() / "results/poiseuille_trt_h5mm");
+    j["status"] = "failed";
+    std::ofstream(s) << j.dump(2);
+  }
+  const auto one = run(tmp.path(), "sweep " + cases + " --skip-done");
+  ASSERT_TRUE(one.status.success()) << one.err << one.out;
+  EXPECT_NE(one.out.find("runs again: its last run is failed"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("all 2 cases ok (1 run now, 1 done before)"), std::string::npos) << one.out;
+  EXPECT_EQ(summary(tmp.path() / "results/poiseuille_trt_h5mm")["status"], "ok");
+  EXPECT_EQ(fs::last_write_time(bgk_log), log_time);
+  // A failing case makes the sweep fail; a changed case is not "done".
+  const auto bad = run(tmp.path(), "sweep " + cases + " --skip-done --set lbm.tau=0.95");
   EXPECT_EQ(bad.status.code, 1);
   EXPECT_NE(bad.err.find("2 of 2 cases failed"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.out.find("runs again: the case differs from the one it ran"), std::string::npos) << bad.out;
 }
 
 // A fake finished biaxial run folder: a stress-strain curve (peak `q_peak`

@@ -11,7 +11,8 @@ add_executable(orchestrator_unit_tests
   permeability_test.cpp
   recording_test.cpp
   sand_production_test.cpp
-  sedimentation_test.cpp)
+  sedimentation_test.cpp
+  sweep_test.cpp)
 target_link_libraries(orchestrator_unit_tests PRIVATE bdl::orchestrator bdl::test_support GTest::gtest_main bdl::warnings)
 target_compile_definitions(orchestrator_unit_tests PRIVATE BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(orchestrator_unit_tests TEST_PREFIX "unit.orchestrator." DISCOVERY_TIMEOUT 30

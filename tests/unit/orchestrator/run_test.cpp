@@ -192,6 +192,10 @@ TEST(Run, PoiseuilleAgainstAStandInServerWritesEveryOutput) {
   EXPECT_TRUE(n.contains("lattice_speed_m_s"));
   EXPECT_EQ(s["versions"]["protocol"], protocol::kProtocolVersion);
   EXPECT_EQ(s["versions"]["bdl"], version());
+  // The commit of the build: 12 hex digits, maybe "-dirty", or "unknown".
+  const std::string build = s["versions"]["build"].get<std::string>();
+  EXPECT_EQ(build, build_id());
+  EXPECT_TRUE(build == "unknown" || (build.size() >= 12 && build.find_first_not_of("0123456789abcdef") >= 12)) << build;
   EXPECT_EQ(s["versions"]["lbm_server"], "fake 1");
 
   const std::string profile = slurp(out / "profile.csv");

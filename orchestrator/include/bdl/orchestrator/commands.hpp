@@ -11,6 +11,9 @@ namespace bdl::orchestrator {
 
 // The software version ("0.1.0").
 const char* version();
+// The commit the binaries were built from: 12 hex digits, "-dirty" when the
+// tracked files differed from it, "unknown" outside a git checkout.
+const char* build_id();
 
 struct RunOptions {
   std::string case_path;
@@ -36,10 +39,19 @@ struct SweepOptions {
   std::vector<std::string> case_paths;
   std::vector<std::string> overrides;  // applied to every case
   unsigned jobs = 1;                   // cases run at the same time
+  bool skip_done = false;              // --skip-done
 };
 
-// orchestrator sweep CASE.yaml... [--jobs N]: one child `orchestrator run` per
-// case, each in its own output folder with its log in run.log there.
+// Why a case must run again, or "" when `dir` holds a finished run of it: its
+// summary.json says "ok" and was written by this build (bdl version and build
+// id), and its case.yaml holds the same case (`case_yaml`, as emit_case_yaml
+// writes it; the comment lines are not compared).
+std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml);
+
+// orchestrator sweep CASE.yaml... [--jobs N] [--skip-done]: one child
+// `orchestrator run` per case, each in its own output folder with its log in
+// run.log there. With --skip-done a case whose folder already holds a
+// finished run of it (see sweep_done_before) is not run again.
 int sweep_command(const SweepOptions& options);
 
 // orchestrator report DIR: tools/plot_report.py DIR with /usr/bin/python3.

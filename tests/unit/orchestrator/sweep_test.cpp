@@ -1,0 +1,80 @@
+// `orchestrator sweep --skip-done`: when a case's folder counts as holding a
+// finished run of it, and the reason it runs again when not.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "bdl/orchestrator/case.hpp"
+#include "bdl/orchestrator/commands.hpp"
+#include "bdl/test/files.hpp"
+
+namespace bdl::orchestrator {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kCase = std::string(BDL_SOURCE_DIR) + "/cases/poiseuille/bgk_h5mm.yaml";
+
+// A run folder as `orchestrator run` leaves it: case.yaml with its comment
+// header, summary.json with the status and the versions of this build.
+void finished_run(const fs::path& dir, const std::string& case_yaml, const std::string& status = "ok",
+                  const std::string& build = build_id()) {
+  fs::create_directories(dir);
+  std::ofstream(dir / "case.yaml") << "# bdl " << version() << ": the case as run, from somewhere\n" << case_yaml;
+  nlohmann::json s = {{"kind", "poiseuille"}, {"status", status},
+                      {"versions", {{"bdl", version()}, {"build", build}, {"protocol", 1}}}};
+  std::ofstream(dir / "summary.json") << s.dump(2);
+}
+
+std::string case_yaml(const std::vector<std::string>& overrides = {}) {
+  auto r = try_load_case(kCase, overrides);
+  EXPECT_TRUE(r.ok());
+  return emit_case_yaml(*r.value);
+}
+
+TEST(Sweep, AFinishedRunOfTheSameCaseByThisBuildIsDone) {
+  test::TempDir tmp("bdl-sweep");
+  const fs::path dir = tmp.path() / "run";
+  finished_run(dir, case_yaml());
+  EXPECT_EQ(sweep_rerun_reason(dir.string(), case_yaml()), "");
+}
+
+TEST(Sweep, EachReasonToRunAgainIsNamed) {
+  test::TempDir tmp("bdl-sweep");
+  const std::string yaml = case_yaml();
+  EXPECT_EQ(sweep_rerun_reason((tmp.path() / "none").string(), yaml), "no summary.json");
+
+  const fs::path failed = tmp.path() / "failed";
+  finished_run(failed, yaml, "failed");
+  EXPECT_EQ(sweep_rerun_reason(failed.string(), yaml), "its last run is failed");
+
+  // A run killed hard leaves "running" behind.
+  const fs::path killed = tmp.path() / "killed";
+  finished_run(killed, yaml, "running");
+  EXPECT_EQ(sweep_rerun_reason(killed.string(), yaml), "its last run is running");
+
+  const fs::path other_build = tmp.path() / "other_build";
+  finished_run(other_build, yaml, "ok", "0123456789ab");
+  EXPECT_NE(sweep_rerun_reason(other_build.string(), yaml).find("it was run by " + std::string(version()) +
+                                                                  " build 0123456789ab"),
+            std::string::npos);
+
+  const fs::path changed = tmp.path() / "changed";
+  finished_run(changed, yaml);
+  EXPECT_EQ(sweep_rerun_reason(changed.string(), case_yaml({"lbm.tau=0.7"})), "the case differs from the one it ran");
+
+  const fs::path garbled = tmp.path() / "garbled";
+  fs::create_directories(garbled);
+  std::ofstream(garbled / "summary.json") << "{ not json";
+  EXPECT_EQ(sweep_rerun_reason(garbled.string(), yaml), "summary.json is not readable");
+
+  const fs::path no_case = tmp.path() / "no_case";
+  finished_run(no_case, yaml);
+  fs::remove(no_case / "case.yaml");
+  EXPECT_EQ(sweep_rerun_reason(no_case.string(), yaml), "no case.yaml");
+}
+
+}  // namespace
+}  // namespace bdl::orchestrator
