@@ -53,6 +53,8 @@ struct StudyParams {
   std::uint64_t cycles = 150000;
   std::uint64_t every = 5000;
   std::uint64_t reload_every = 500;   // boundary re-detection, as the native backend
+  double target_void_ratio = 0.20;    // compaction stops there (0: at its densest)
+  std::uint64_t ramp = 10000;         // cycles from 12.5 kPa to --stress: the orchestrator's ramp, one output interval of the study's cases
   double dt = 1.3333333333333345e-6;  // s, the coupled run's dt_dem (dt_lb / 7)
   std::uint64_t seed = 42;
   int threads = 1;
@@ -78,6 +80,9 @@ int main(int argc, char** argv) {
   app.add_option("--every", p.every, "cycles between lines");
   app.add_option("--seed", p.seed, "placement seed");
   app.add_option("--threads", p.threads, "DEM threads");
+  app.add_option("--reload-every", p.reload_every, "cycles between boundary re-detections");
+  app.add_option("--target-void-ratio", p.target_void_ratio, "compaction target (0: compact to the densest)");
+  app.add_option("--ramp", p.ramp, "cycles of the rise from 12.5 kPa to --stress (>= 10)")->check(CLI::Range(10, 100000000));
   CLI11_PARSE(app, argc, argv);
 
   dem::WorldParams wp;
@@ -94,7 +99,7 @@ int main(int argc, char** argv) {
   dem::CompactionParams cp;
   cp.stress = 12.5e3;
   cp.friction = 0.0;
-  cp.target_void_ratio = 0.20;
+  cp.target_void_ratio = p.target_void_ratio;
   cp.tolerance = 0.02;
   const dem::CompactionResult r = dem::compact_ring(w, ring, cp);
   const std::size_t bonds = p.bond_strength > 0 ? w.bond_all_contacts({p.bond_strength, p.bond_strength, p.bond_model}) : 0;
@@ -126,6 +131,10 @@ int main(int argc, char** argv) {
 
   nlohmann::ordered_json head;
   head["void_ratio"] = r.void_ratio;
+  head["compaction_void_ratio"] = r.compaction_void_ratio;
+  head["compaction_reached_target"] = r.reached_target;
+  head["compaction_cycles"] = r.compaction_cycles;
+  head["preparation_cycles"] = r.cycles;
   head["radius_m"] = r.radius;
   head["bonds"] = bonds;
   head["drilled"] = drilled;
@@ -165,13 +174,13 @@ int main(int argc, char** argv) {
   head["stress_pa"] = p.stress;
   std::cout << head.dump() << std::endl;
 
-  constexpr std::uint64_t kRamp = 10000;  // the orchestrator's ramp: one output interval of the study's cases
+  const std::uint64_t kRamp = p.ramp;
   std::uint64_t produced = 0, produced_bondless = 0;
   std::vector<std::uint32_t> inside;
   double ke_peak = 0;
   for (std::uint64_t k = 0; k < p.cycles; ++k) {
     if (k % p.reload_every == 0 || (k < kRamp && k % (kRamp / 10) == 0)) {
-      const double f = std::min(1.0, static_cast<double>(k) / kRamp);
+      const double f = std::min(1.0, static_cast<double>(k) / static_cast<double>(kRamp));
       ring.detect(w);
       ring.apply(w, cp.stress + f * (p.stress - cp.stress));
     }
@@ -208,6 +217,14 @@ int main(int argc, char** argv) {
       j["kinetic_energy_peak_j"] = ke_peak;
       j["max_speed_m_s"] = vmax;
       j["max_speed_at_r_m"] = r_vmax;
+      // Bonds broken so far by distance of the bond from the centre (10 mm bands).
+      std::vector<std::size_t> shear(8, 0), tensile(8, 0);
+      for (const auto& ev : w.events()) {
+        const auto band = std::min<std::size_t>(7, static_cast<std::size_t>(std::hypot(ev.point.x, ev.point.y) / 0.01));
+        ++(ev.type == dem::BreakType::shear ? shear : tensile)[band];
+      }
+      j["broken_shear_per_10mm_band"] = shear;
+      j["broken_tensile_per_10mm_band"] = tensile;
       std::cout << j.dump() << std::endl;
     }
   }
