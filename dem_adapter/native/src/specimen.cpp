@@ -133,10 +133,16 @@ CompactionResult run_compaction(World& world, const CompactionParams& p, BeforeC
     r.balanced = r.unbalanced < p.max_unbalanced;
     return e;
   };
-  // Stage 1: compaction.
+  // Stage 1: compaction, until the void ratio settles (DESIGN.md 7: "until
+  // the planar void ratio settles within 0.02 of the target"), or falls to
+  // the bottom of that band (denser would be out of it). Stopping as soon as
+  // it first reaches the target, as this did before, stopped a ring that
+  // the boundary compacts from outside in with its core still loose: a
+  // graded ring with a fifth of its grains at the cavity face free of
+  // contacts (dem_adapter/README.md).
   while (r.cycles < p.max_cycles) {
     const double e = chunk();
-    if (e <= p.target_void_ratio) {
+    if (e <= p.target_void_ratio - p.tolerance) {
       r.reached_target = true;
       break;
     }

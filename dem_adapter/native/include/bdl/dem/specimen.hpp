@@ -77,8 +77,8 @@ std::vector<std::uint32_t> add_grains(World& world, const Placement& placement);
 // Compaction runs in two stages, both under `stress`, in chunks of
 // `check_every` cycles:
 //  1. compaction with `friction` (and `local_damping`) until the void ratio
-//     is at or below `target_void_ratio`, or has stopped changing (the
-//     densest this friction gives: settled as below);
+//     has stopped changing (the densest this friction and stress give:
+//     settled as below), or has fallen to `target_void_ratio - tolerance`;
 //  2. locking: every grain is stopped (velocities set to zero), the friction
 //     becomes `lock_friction` and the assembly settles: the void ratio
 //     changed by less than settle_change over each of the last three check
@@ -91,13 +91,13 @@ std::vector<std::uint32_t> add_grains(World& world, const Placement& placement);
 // Why: frictionless polygons compact densely but never come to rest (the
 // area/chord contact law is not conservative, see the README), and a
 // frictional compaction of a large assembly jams loose in its outer layer;
-// compacting frictionless to the target and then locking the structure
-// with friction gives the target void ratio at rest. The material
+// compacting frictionless until the void ratio settles and then locking
+// the structure with friction gives a dense, even packing at rest. The material
 // (friction, damping) is restored at the end.
 struct CompactionParams {
   double stress = 12.5e3;          // Pa, boundary stress
   double friction = 0.0;           // grain friction while compacting (stage 1)
-  double target_void_ratio = 0.20; // stage 1 stops when the void ratio reaches it (0: densest)
+  double target_void_ratio = 0.20; // the void ratio asked for: stage 1 settles, or stops at target - tolerance
   double tolerance = 0.02;         // "near the target": |e - target| <= tolerance
   double local_damping = -1;       // while compacting and locking; < 0: the material's
   double time_step_safety = 0.2;   // dt = safety * sqrt(m_min / k)
@@ -114,7 +114,7 @@ struct CompactionResult {
   double void_ratio = 0;
   std::uint64_t cycles = 0;
   bool settled = false;           // stage 2 ended settled (not stopped by max_cycles)
-  bool reached_target = false;    // stage 1 ended at the target (not at its densest)
+  bool reached_target = false;    // stage 1 ended at target - tolerance (not settled at its densest)
   std::uint64_t compaction_cycles = 0;  // cycles of stage 1 (`cycles` counts both stages)
   double compaction_void_ratio = 0;     // at the end of stage 1
   double kinetic_energy = 0;      // J, World::kinetic_energy before the grains are stopped
