@@ -184,7 +184,11 @@ TEST(RingSpecimen, ReachesTheStudysVoidRatio) {
 // loads (they pass with the beam bonds and balanced loads, below). Measured
 // here (2026-12-12): 500 N, one grain in the cavity at the end (closest
 // centre 4.36 mm), 1 bond broken, kinetic energy decay 35; 50 N, two grains
-// in (closest centre 4.0 mm), 28 bonds broken, decay 42. Earlier builds: 2 grains in and
+// in (closest centre 4.0 mm), 28 bonds broken, decay 42. With the compaction
+// that settles (2026-12-13, fewer rattlers): 500 N, none in (closest 5.01
+// mm), decay 24; 50 N, one in (closest 4.89 mm), 6 bonds broken, decay 69:
+// the kinetic energy left is now in the grains with a contact, the
+// area/chord law's own input. Earlier builds: 2 grains in and
 // decay 29; closest 1.6 mm, 148 broken, decay 14. The 2000-grain
 // ring of the acceptance (20 mm cavity, 100 000 cycles): 7 grains in with
 // either strength, decay 4.5 (500 N, no bond broken) and 9.5 (50 N, 42
@@ -209,7 +213,8 @@ TEST(RingSpecimen, DISABLED_Bond50HoldKeepsTheCavityClearAndComesToRest) { expec
 // extensions, dem_adapter/README.md): the bonded skeleton is then a network
 // of springs that takes no energy from the load, and the ring is not rocked
 // about the centre. Measured here: decay 2.2e4 (500 N) and 7.0e4 (50 N, 6
-// bonds broken), closest centre 5.09 mm. On the 2000-grain ring of the
+// bonds broken), closest centre 5.09 mm (settled compaction: 4.7e6 for
+// both). On the 2000-grain ring of the
 // acceptance (20 mm cavity, 100 000 cycles, bench/ring_load_study) the
 // skeleton comes to rest as well, but one grain without a bond enters the
 // cavity in the first 10 000 cycles, and another, free of any contact at the
@@ -228,13 +233,13 @@ TEST(RingSpecimen, BeamBond50HoldWithBalancedLoadsKeepsTheCavityClearAndComesToR
 // The acceptance itself, at full scale: the study's 2000-grain ring
 // (outer radius about 67 mm), 500 N beam bonds, balanced loads, the 20 mm
 // cavity drilled with the loose grains of its face, 100 000 cycles at
-// 12.5 kPa. Measured here: 16 loose grains drilled, none enters (closest
-// centre 10.28 mm), decay 2.4e3, 49 s; with bench/ring_load_study (the
-// coupled run's time step, reload every 500 cycles) decay 1.8e3. The
-// specimen matters: the same recipe with seeds 1 and 2 decays by 6865 and
-// 414, and in every seed all of the end's kinetic energy is in rattlers (no
-// contact, no bond) at 0.1-1.3 mm/s, while the grains with a contact decay
-// by 3e6 and more (dem_adapter/README.md, "Not done yet").
+// 12.5 kPa. Measured here with the compaction that settles (2026-12-13):
+// void ratio 0.1914, 3 loose grains drilled, none enters (closest centre
+// 10.18 mm), decay 8.8e4 (the grains with a contact 3.8e10), 61 s. Before,
+// with the compaction stopped at the first void ratio below 0.20 (a loose
+// core, a fifth of its grains rattlers): 16 loose grains drilled, decay
+// 2.4e3, and the same recipe with seeds 1 and 2 decayed by 6865 and 414,
+// all of the end's kinetic energy in rattlers (dem_adapter/README.md).
 TEST(RingSpecimen, FullScaleBeamBondedRingHoldsItsCavityClearAndComesToRest) {
   HoldSetup full{500, BondModel::beam, true, true};
   full.grains = 2000;
