@@ -53,7 +53,7 @@ struct StudyParams {
   std::uint64_t cycles = 150000;
   std::uint64_t every = 5000;
   std::uint64_t reload_every = 500;   // boundary re-detection, as the native backend
-  double target_void_ratio = 0.20;    // compaction stops there (0: at its densest)
+  double target_void_ratio = 0.20;    // compaction settles, or stops at target - 0.02 (0: at its densest)
   std::uint64_t ramp = 10000;         // cycles from 12.5 kPa to --stress: the orchestrator's ramp, one output interval of the study's cases
   double dt = 1.3333333333333345e-6;  // s, the coupled run's dt_dem (dt_lb / 7)
   std::uint64_t seed = 42;
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", p.seed, "placement seed");
   app.add_option("--threads", p.threads, "DEM threads");
   app.add_option("--reload-every", p.reload_every, "cycles between boundary re-detections");
-  app.add_option("--target-void-ratio", p.target_void_ratio, "compaction target (0: compact to the densest)");
+  app.add_option("--target-void-ratio", p.target_void_ratio, "compaction target (0: settle at the densest)");
   app.add_option("--ramp", p.ramp, "cycles of the rise from 12.5 kPa to --stress (>= 10)")->check(CLI::Range(10, 100000000));
   CLI11_PARSE(app, argc, argv);
 
@@ -174,13 +174,12 @@ int main(int argc, char** argv) {
   head["stress_pa"] = p.stress;
   std::cout << head.dump() << std::endl;
 
-  const std::uint64_t kRamp = p.ramp;
   std::uint64_t produced = 0, produced_bondless = 0;
   std::vector<std::uint32_t> inside;
   double ke_peak = 0;
   for (std::uint64_t k = 0; k < p.cycles; ++k) {
-    if (k % p.reload_every == 0 || (k < kRamp && k % (kRamp / 10) == 0)) {
-      const double f = std::min(1.0, static_cast<double>(k) / static_cast<double>(kRamp));
+    if (k % p.reload_every == 0 || (k < p.ramp && k % (p.ramp / 10) == 0)) {
+      const double f = std::min(1.0, static_cast<double>(k) / static_cast<double>(p.ramp));
       ring.detect(w);
       ring.apply(w, cp.stress + f * (p.stress - cp.stress));
     }

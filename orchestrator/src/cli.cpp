@@ -131,10 +131,10 @@ std::string sweep_rerun_reason(const std::string& dir, const std::string& case_y
     const auto& v = s["versions"];
     return v.contains(key) && v[key].is_string() ? v[key].get<std::string>() : std::string();
   };
-  if (recorded("bdl") != version() || recorded("build") != build_id()) {
-    const std::string was = recorded("bdl").empty() ? "an unrecorded build" : recorded("bdl") + " build " +
-                                                                                   (recorded("build").empty() ? "?" : recorded("build"));
-    return std::string("it was run by ") + was + ", this is " + version() + " build " + build_id();
+  const std::string bdl = recorded("bdl"), build = recorded("build");
+  if (bdl != version() || build != build_id()) {
+    return "it was run by " + (bdl.empty() ? std::string("?") : bdl) + " build " + (build.empty() ? "?" : build) +
+           ", this is " + version() + " build " + build_id();
   }
   std::ifstream c(d / "case.yaml", std::ios::binary);
   if (!c) return "no case.yaml";

@@ -137,9 +137,10 @@ CompactionResult run_compaction(World& world, const CompactionParams& p, BeforeC
   // the planar void ratio settles within 0.02 of the target"), or falls to
   // the bottom of that band (denser would be out of it). Stopping as soon as
   // it first reaches the target, as this did before, stopped a ring that
-  // the boundary compacts from outside in with its core still loose: a
-  // graded ring with a fifth of its grains at the cavity face free of
-  // contacts (dem_adapter/README.md).
+  // the boundary compacts from outside in with its core still loose: in the
+  // study's 2000-grain ring 36 % of the grains within 20 mm of the centre
+  // had no contact when bonded, and 16 of the 36 at the drilled face no
+  // bond (dem_adapter/README.md).
   while (r.cycles < p.max_cycles) {
     const double e = chunk();
     if (e <= p.target_void_ratio - p.tolerance) {

@@ -51,7 +51,7 @@ std::string sweep_rerun_reason(const std::string& dir, const std::string& case_y
 // orchestrator sweep CASE.yaml... [--jobs N] [--skip-done]: one child
 // `orchestrator run` per case, each in its own output folder with its log in
 // run.log there. With --skip-done a case whose folder already holds a
-// finished run of it (see sweep_done_before) is not run again.
+// finished run of it (sweep_rerun_reason returns "") is not run again.
 int sweep_command(const SweepOptions& options);
 
 // orchestrator report DIR: tools/plot_report.py DIR with /usr/bin/python3.
