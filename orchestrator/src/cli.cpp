@@ -11,7 +11,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <iostream>
+#include <iterator>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -20,6 +22,7 @@
 #include "bdl/orchestrator/commands.hpp"
 #include "bdl/orchestrator/lbm_link.hpp"
 #include "bdl/orchestrator/progress.hpp"
+#include "bdl/orchestrator/recording.hpp"
 #include "bdl/orchestrator/signals.hpp"
 #include "cli_util.hpp"
 
@@ -51,6 +54,10 @@ struct SweepItem {
   std::string dir;
   std::string log;
   std::string case_yaml;  // the case as its run would record it (case.yaml)
+  // LIGGGHTS backend: the script's text as its run would read it now, or the
+  // reason it cannot be read (then the case runs, and its run says why).
+  std::optional<std::string> liggghts_script;
+  std::string liggghts_unreadable;
   bool loadable = false;
   std::optional<ChildProcess> child;
   std::chrono::steady_clock::time_point started;
@@ -118,7 +125,8 @@ std::string without_comment_lines(const std::string& text) {
 
 }  // namespace
 
-std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml) {
+std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml,
+                               const std::optional<std::string>& liggghts_script) {
   const fs::path d(dir);
   std::ifstream in(d / "summary.json");
   if (!in) return "no summary.json";
@@ -140,6 +148,13 @@ std::string sweep_rerun_reason(const std::string& dir, const std::string& case_y
   if (!c) return "no case.yaml";
   const std::string was((std::istreambuf_iterator<char>(c)), std::istreambuf_iterator<char>());
   if (without_comment_lines(was) != without_comment_lines(case_yaml)) return "the case differs from the one it ran";
+  if (liggghts_script) {
+    // The case names the script by path; what the run read is in the folder.
+    std::ifstream l(d / kLiggghtsScriptCopy, std::ios::binary);
+    if (!l) return std::string("no ") + kLiggghtsScriptCopy + " (the LIGGGHTS script it ran is not recorded)";
+    const std::string ran((std::istreambuf_iterator<char>(l)), std::istreambuf_iterator<char>());
+    if (ran != *liggghts_script) return "the LIGGGHTS script differs from the one it ran";
+  }
   return "";
 }
 
@@ -157,6 +172,15 @@ int sweep_command(const SweepOptions& o) {
     } else {
       it.dir = output_dir_of(*r.value);
       it.case_yaml = emit_case_yaml(*r.value);
+      if (r.value->dem.backend == DemBackend::liggghts && r.value->dem.liggghts) {
+        const std::string& script = r.value->dem.liggghts->script;
+        std::ifstream in(script, std::ios::binary);
+        if (in) {
+          it.liggghts_script.emplace(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        } else {
+          it.liggghts_unreadable = "cannot read its LIGGGHTS script '" + script + "'";
+        }
+      }
       const std::string key = fs::weakly_canonical(fs::absolute(it.dir)).string();
       if (auto prev = dirs.find(key); prev != dirs.end()) {
         error_line(path + " and " + prev->second + " both write to " + it.dir);
@@ -177,7 +201,9 @@ int sweep_command(const SweepOptions& o) {
                    build_id());
     }
     for (std::size_t i = 0; i < items.size(); ++i) {
-      const std::string why = sweep_rerun_reason(items[i].dir, items[i].case_yaml);
+      const std::string why = !items[i].liggghts_unreadable.empty()
+                                  ? items[i].liggghts_unreadable
+                                  : sweep_rerun_reason(items[i].dir, items[i].case_yaml, items[i].liggghts_script);
       skip[i] = why.empty();
       if (skip[i]) {
         spdlog::info("[{}/{}] {}: done before, not run again ({})", i + 1, items.size(), items[i].case_path,

@@ -103,6 +103,7 @@ int run_command(const RunOptions& o) {
                                     " (defaults filled in, overrides applied)"};
     for (const auto& s : o.overrides) header.push_back("--set " + s);
     folder->write_file("case.yaml", emit_case_yaml(c, header));
+    if (liggghts) folder->write_file(kLiggghtsScriptCopy, liggghts->script);
   } catch (const std::exception& e) {
     return error_line(e.what());
   }

@@ -235,6 +235,9 @@ TEST(Coupled, AnAdapterOfAnotherBackendGivesOneLine) {
   const std::string err = slurp(tmp.path() / "stderr.txt");
   EXPECT_EQ(err, "orchestrator: error: dem_adapter at " + dem.endpoint +
                      " serves the native backend; the case asks for dem.backend liggghts\n");
+  // The folder keeps the script the run read (case.yaml names only its path),
+  // failed run or not.
+  EXPECT_EQ(slurp(out / "liggghts.in"), slurp(fs::path(BDL_SOURCE_DIR) / "cases/liggghts/monolayer_2d.in"));
   lbm.process.send_signal(SIGTERM);
   dem.process.send_signal(SIGTERM);
   EXPECT_TRUE(lbm.process.wait_for(10s).has_value());

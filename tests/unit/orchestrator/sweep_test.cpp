@@ -76,5 +76,22 @@ TEST(Sweep, EachReasonToRunAgainIsNamed) {
   EXPECT_EQ(sweep_rerun_reason(no_case.string(), yaml), "no case.yaml");
 }
 
+TEST(Sweep, ALiggghtsRunIsDoneOnlyWithTheSameScriptText) {
+  test::TempDir tmp("bdl-sweep");
+  const std::string yaml = case_yaml();
+  const std::string script = "units si\ndimension 2\n";
+  const fs::path dir = tmp.path() / "liggghts";
+  finished_run(dir, yaml);
+  // A run from before the script was recorded cannot count as done.
+  EXPECT_EQ(sweep_rerun_reason(dir.string(), yaml, script),
+            "no liggghts.in (the LIGGGHTS script it ran is not recorded)");
+  std::ofstream(dir / "liggghts.in", std::ios::binary) << script;
+  EXPECT_EQ(sweep_rerun_reason(dir.string(), yaml, script), "");
+  // One byte more: the case file names the same path, the run read another text.
+  EXPECT_EQ(sweep_rerun_reason(dir.string(), yaml, script + " "), "the LIGGGHTS script differs from the one it ran");
+  // A native case does not look at the copy.
+  EXPECT_EQ(sweep_rerun_reason(dir.string(), yaml), "");
+}
+
 }  // namespace
 }  // namespace bdl::orchestrator

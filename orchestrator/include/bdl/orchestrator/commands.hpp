@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,9 +45,13 @@ struct SweepOptions {
 
 // Why a case must run again, or "" when `dir` holds a finished run of it: its
 // summary.json says "ok" and was written by this build (bdl version and build
-// id), and its case.yaml holds the same case (`case_yaml`, as emit_case_yaml
-// writes it; the comment lines are not compared).
-std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml);
+// id), its case.yaml holds the same case (`case_yaml`, as emit_case_yaml
+// writes it; the comment lines are not compared), and, for a case on the
+// LIGGGHTS backend (`liggghts_script`: the script's text as the run would read
+// it), the folder's liggghts.in (the script as that run read it) is the same
+// text byte for byte.
+std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml,
+                               const std::optional<std::string>& liggghts_script = std::nullopt);
 
 // orchestrator sweep CASE.yaml... [--jobs N] [--skip-done]: one child
 // `orchestrator run` per case, each in its own output folder with its log in

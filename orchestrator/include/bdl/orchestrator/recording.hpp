@@ -19,6 +19,10 @@ const std::vector<std::string>& timeseries_columns();
 // The events.csv columns.
 const std::vector<std::string>& events_columns();
 
+// A run on the LIGGGHTS backend keeps the script it read under this name in
+// its folder: case.yaml names the script by path only.
+inline constexpr const char* kLiggghtsScriptCopy = "liggghts.in";
+
 class RunFolder {
  public:
   // Creates the folder (and parents). Throws std::runtime_error when it cannot.
