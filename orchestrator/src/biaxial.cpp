@@ -269,20 +269,8 @@ void run_biaxial(const Case& c, DemLink& dem, const RunFolder& folder, json& sum
                        st.event_type(k) == v1::BOND_BREAK_SHEAR ? "shear" : "tensile"});
       ++breaks_written;
     }
-    TimeseriesRow row;
-    row.set("cycle", static_cast<double>(st.cycle()))
-        .set("time", st.time_s())
-        .set("confining_stress", confining)
-        .set("mean_stress", st.mean_stress_pa())
-        .set("sxx", st.sxx_pa())
-        .set("syy", st.syy_pa())
-        .set("sxy", st.sxy_pa())
-        .set("bonds_intact", st.bonds_intact())
-        .set("bonds_broken_tensile", st.bonds_broken_tensile())
-        .set("bonds_broken_shear", st.bonds_broken_shear())
-        .set("r_tensile", st.r_tensile_m())
-        .set("r_shear", st.r_shear_m())
-        .set("kinetic_energy", st.kinetic_energy_j());
+    TimeseriesRow row = dem_status_row(st);
+    row.set("confining_stress", confining).set("r_tensile", st.r_tensile_m()).set("r_shear", st.r_shear_m());
     timeseries.row(row.values());
   };
   auto check_finite = [&](const v1::DemStatus& st) {

@@ -153,6 +153,21 @@ TimeseriesRow& TimeseriesRow::set(const std::string& column, double value) {
 
 std::vector<std::optional<double>> TimeseriesRow::values() const { return values_; }
 
+TimeseriesRow dem_status_row(const bdl::v1::DemStatus& st) {
+  TimeseriesRow row;
+  row.set("cycle", static_cast<double>(st.cycle()))
+      .set("time", st.time_s())
+      .set("mean_stress", st.mean_stress_pa())
+      .set("sxx", st.sxx_pa())
+      .set("syy", st.syy_pa())
+      .set("sxy", st.sxy_pa())
+      .set("bonds_intact", st.bonds_intact())
+      .set("bonds_broken_tensile", st.bonds_broken_tensile())
+      .set("bonds_broken_shear", st.bonds_broken_shear())
+      .set("kinetic_energy", st.kinetic_energy_j());
+  return row;
+}
+
 namespace {
 
 void write_array(std::ostream& out, const char* name, int components,

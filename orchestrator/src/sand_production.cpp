@@ -346,21 +346,11 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           // Bond breaks are reported (above) at every check; a row only every output.every.
           if (status.cycle() - last_row < every && left > 0) continue;
           last_row = status.cycle();
-          TimeseriesRow row;
-          row.set("cycle", static_cast<double>(status.cycle()))
-              .set("time", status.time_s())
-              .set("confining_stress", load.stress_pa())
+          TimeseriesRow row = dem_status_row(status);
+          row.set("confining_stress", load.stress_pa())
               .set("pressure_difference", dp)
               .set("produced", static_cast<double>(produced_total))
-              .set("mean_stress", status.mean_stress_pa())
-              .set("sxx", status.sxx_pa())
-              .set("syy", status.syy_pa())
-              .set("sxy", status.sxy_pa())
-              .set("bonds_intact", status.bonds_intact())
-              .set("bonds_broken_tensile", status.bonds_broken_tensile())
-              .set("bonds_broken_shear", status.bonds_broken_shear())
               .set("max_mach", status.max_mach())
-              .set("kinetic_energy", status.kinetic_energy_j())
               .set("fluid_mass", status.fluid_mass_kg());
           // Drift over the second half of a constant-pressure segment, once the
           // flow has settled after the pressure step.

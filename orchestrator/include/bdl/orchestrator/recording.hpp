@@ -82,6 +82,12 @@ class TimeseriesRow {
   std::vector<std::optional<double>> values_ = std::vector<std::optional<double>>(timeseries_columns().size());
 };
 
+// The columns every DEM kind takes from the adapter's status as they are:
+// cycle, time, mean_stress, sxx, syy, sxy, the three bond counts and
+// kinetic_energy. The caller adds what its kind knows (the confining stress,
+// the zone radii, the fluid columns).
+TimeseriesRow dem_status_row(const bdl::v1::DemStatus& status);
+
 // Number formatting shared by the CSV and JSON outputs: shortest round-trip.
 std::string format_number(double v);
 
