@@ -21,7 +21,10 @@ dem:
   specimen:
     width: 0.084           # m (sets the aspect of the placement; the reached size is reported)
     height: 0.168
-    compaction: {stress: 12.5e3, friction: 0.0, target_void_ratio: 0.20}
+    # Negligible damping while compacting, as the study prescribes for dense
+    # assemblies (its section 3.3, step 2): at the material's 0.1 the
+    # frictionless rectangle jams at 0.237, at 0.02 it settles at 0.195.
+    compaction: {stress: 12.5e3, friction: 0.0, target_void_ratio: 0.20, local_damping: 0.02}
 biaxial:
   confining_stress: 50e3  # Pa
   strain_rate: 0.5         # 1/s

@@ -19,7 +19,9 @@ dem:
   specimen:
     width: 0.03            # m, sets the aspect (height / width = 2) of the placement
     height: 0.06
-    compaction: {stress: 12.5e3, friction: 0.0, target_void_ratio: 0.20}
+    # Negligible damping while compacting, as the study prescribes for dense
+    # assemblies (its section 3.3, step 2).
+    compaction: {stress: 12.5e3, friction: 0.0, target_void_ratio: 0.20, local_damping: 0.02}
 ucs:
   strain_rate: 1.0         # 1/s (each platen at strain_rate * H / 2)
   max_axial_strain: 0.03
