@@ -172,7 +172,7 @@ int sweep_command(const SweepOptions& o) {
     } else {
       it.dir = output_dir_of(*r.value);
       it.case_yaml = emit_case_yaml(*r.value);
-      if (r.value->dem.backend == DemBackend::liggghts && r.value->dem.liggghts) {
+      if (o.skip_done && reads_liggghts_script(*r.value)) {
         const std::string& script = r.value->dem.liggghts->script;
         std::ifstream in(script, std::ios::binary);
         if (in) {

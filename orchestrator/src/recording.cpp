@@ -86,7 +86,7 @@ void RunFolder::remove_previous_outputs() const {
   static const char* names[] = {"case.yaml",    "summary.json",  "timeseries.csv", "events.csv",
                                 "profile.csv",  "trajectory.csv", "stress_strain.csv",
                                 "lbm_server.log", "dem_adapter.log", "lbm.sock", "dem.sock",
-                                kLiggghtsScriptCopy};
+                                "liggghts.log",   kLiggghtsScriptCopy};
   std::error_code ec;
   for (const char* n : names) fs::remove(path(n), ec);
   // vtk/: only the ParaView files a run writes, then the folder if it is empty.

@@ -55,6 +55,14 @@ bool is_coupled(Kind k) {
   return k == Kind::sedimentation || k == Kind::permeability || k == Kind::sand_production;
 }
 
+}  // namespace
+
+bool reads_liggghts_script(const Case& c) {
+  return (uses_dem_only(c.kind) || is_coupled(c.kind)) && c.dem.backend == DemBackend::liggghts && c.dem.liggghts;
+}
+
+namespace {
+
 json versions(const std::string& server_version, const std::string& dem_version) {
   json v;
   v["bdl"] = version();
@@ -80,7 +88,7 @@ int run_command(const RunOptions& o) {
     return error_line("kind '" + std::string(to_string(c.kind)) + "' is not available in this version");
   }
   std::optional<LiggghtsInput> liggghts;
-  if ((uses_dem_only(c.kind) || is_coupled(c.kind)) && c.dem.backend == DemBackend::liggghts) {
+  if (reads_liggghts_script(c)) {
     liggghts.emplace();
     liggghts->script_name = c.dem.liggghts->script;
     std::ifstream in(liggghts->script_name, std::ios::binary);

@@ -290,6 +290,21 @@ TEST(Orchestrator, SweepRunsEachCaseInItsOwnFolder) {
   EXPECT_NE(bad.out.find("runs again: the case differs from the one it ran"), std::string::npos) << bad.out;
 }
 
+// --skip-done reads the script a LIGGGHTS case names, as its run would: one it
+// cannot read makes the case run again, and the run says why.
+TEST(Orchestrator, SweepSkipDoneRunsACaseWhoseLiggghtsScriptIsUnreadable) {
+  TempDir tmp;
+  const std::string lg = " --set dem.backend=liggghts --set dem.liggghts.script=no/such/script.in";
+  fs::create_directories(tmp.path() / "results" / "ci_sedimentation");
+  const auto r = run(tmp.path(), "sweep " + quote((kSource / "cases/ci/sedimentation.yaml").string()) +
+                                     " --skip-done" + lg);
+  EXPECT_EQ(r.status.code, 1) << r.err << r.out;
+  EXPECT_NE(r.out.find("runs again: cannot read its LIGGGHTS script 'no/such/script.in'"), std::string::npos)
+      << r.out;
+  EXPECT_NE(slurp(tmp.path() / "results/ci_sedimentation/run.log").find("cannot read 'no/such/script.in'"),
+            std::string::npos);
+}
+
 // A fake finished biaxial run folder: a stress-strain curve (peak `q_peak`
 // at 1.5 %, softening for the bonded ones) and its summary. `bond_in_summary`
 // false leaves the grouping keys out of summary.json (runs written before

@@ -10,6 +10,8 @@
 
 namespace bdl::orchestrator {
 
+struct Case;
+
 // The software version ("0.1.0").
 const char* version();
 // The commit the binaries were built from: 12 hex digits, "-dirty" when the
@@ -50,6 +52,10 @@ struct SweepOptions {
 // LIGGGHTS backend (`liggghts_script`: the script's text as the run would read
 // it), the folder's liggghts.in (the script as that run read it) is the same
 // text byte for byte.
+// Whether a run of the case reads `dem.liggghts.script` (and keeps it as
+// liggghts.in): a kind with grains, on the LIGGGHTS backend.
+bool reads_liggghts_script(const Case& c);
+
 std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml,
                                const std::optional<std::string>& liggghts_script = std::nullopt);
 
