@@ -1,4 +1,4 @@
-# The study's biaxial test (section 3.2, Fig. 7 and 9): 2000 octagons of
+# The study's biaxial test (section 3.3, Fig. 7 and 9): 2000 octagons of
 # 2.14-3.56 mm, Table 2 material, compaction at 12.5 kPa to a planar void
 # ratio of 0.20, 500 N bonds, 100 kPa confinement, then vertical compression.
 # The study gives no specimen size, strain rate or final strain: the

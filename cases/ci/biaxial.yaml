@@ -1,4 +1,4 @@
-# A reduced biaxial test (the study's section 3.2, Table 2 material) for the
+# A reduced biaxial test (the study's section 3.3, Table 2 material) for the
 # test suite: 250 octagons of 2.14-3.56 mm instead of 2000, 50 kPa
 # confinement, a short compression. A few seconds on one core.
 name: ci_biaxial

@@ -3,14 +3,14 @@
 // cases/ci/ucs.yaml (250 octagons of 2.14-3.56 mm, the study's Table 2
 // material, 50 kPa confinement; one run at 100 kPa).
 //
-// Reference: the study's section 3.2 and Fig. 9 (Energies 2021, BDL2D):
+// Reference: the study's section 3.3 and Fig. 9 (Energies 2021, BDL2D):
 // bonded models are stronger and more brittle than unbonded ones, more so
 // as the bond strength grows, less so as the confinement grows, and the
 // curves converge at high strain. The first two trends are checked here, not
 // the study's values (2000 grains there, 250 here):
 //  * the peak deviatoric stress rises with the bond strength: unbonded <
 //    500 N < 5000 N at 50 kPa, and the 5000 N peak is well above the others
-//    (a factor 1.5; measured about 5.5 over 500 N and 7 over unbonded);
+//    (a factor 1.5; measured 4.6 over 500 N and 5.2 over unbonded);
 //  * every bonded run reaches its peak before max_axial_strain and softens
 //    after it (a fall of at least 5 % of the peak);
 //  * brittleness (summary.json post_peak_drop: the fall within 2 % axial
@@ -19,20 +19,24 @@
 //    confinement, 5000 N at 100 kPa below 5000 N at 50 kPa;
 //  * the unconfined strength (ucs) of the 500 N specimen lies below its
 //    confined peak (Mohr-Coulomb: confinement adds strength).
-// Measured (seed 42): peak q 141 / 177 / 976 kPa (unbonded / 500 / 5000 N at
-// 50 kPa), drop 0.46 / 0.46 / 0.76; 5000 N at 100 kPa: 1136 kPa, drop 0.62.
+// Measured (seed 42, the rectangle compacted with the study's negligible
+// damping, void ratio 0.2183): peak q 188.9 / 214.8 / 987.5 kPa (unbonded /
+// 500 / 5000 N at 50 kPa), drop 0.793 / 0.552 / 0.883; 5000 N at 100 kPa:
+// 1249.5 kPa, drop 0.573.
 //
-// Not checked, because the 250-grain specimens do not show them reliably
-// (seeds 42, 7 and 3 of this case, docs/validation.md): 500 N against
-// unbonded in the drop (0.461 vs 0.462, 0.49 vs 0.17, 0.50 vs 0.52: these
-// dense small specimens soften by up to half even unbonded), the 500 N drop
-// against confinement (it grows from 50 to 100 kPa for two of the three
-// seeds), the 500 N peak against the unbonded one at 100 kPa (below it for
-// two seeds), and 5000 N against 500 N in the drop at 100 kPa (below it for
-// seed 3). All inequalities are strict, with no tolerance.
-// The confinement check guards the reduced specimens' behaviour only: the
-// study-size runs (2000 grains, docs/validation.md) show the 5000 N drop
-// growing from 50 to 100 kPa (0.41 -> 0.59), against the study's claim.
+// Seeds 7 and 3 of this case (docs/validation.md) keep every check but one:
+// for seed 3 the unbonded peak is above the 500 N one (298.8 against 291.8
+// kPa). That check stays, on seed 42, because it is the first trend
+// and the 2000-grain specimens hold it at both confinements.
+// Not checked, because the 250-grain specimens do not show them reliably:
+// 500 N against unbonded in the drop (0.552 vs 0.793, 0.362 vs 0.355, 0.682
+// vs 0.601: these dense small specimens soften by up to four fifths even
+// unbonded), the 500 N drop against confinement (it grows from 50 to 100 kPa
+// for seed 42), the 500 N peak against the unbonded one at 100 kPa (below it
+// for seed 3), and 5000 N against 500 N in the drop at 100 kPa (below it for
+// seed 42). All inequalities are strict, with no tolerance.
+// The study-size runs (2000 grains, docs/validation.md) show the 5000 N drop
+// shrinking from 50 to 100 kPa (0.833 -> 0.673), as the study says.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
