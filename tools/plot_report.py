@@ -879,7 +879,9 @@ def plot_sanding_strength(parent: Path, runs: list[Run]) -> list[Path]:
         ax.set_ylim(0, 1.15 * top)
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(loc="lower right")
+            # "best": a fixed corner hid the strongest model's point when its
+            # ratio stays near 1 (the 12 mm line of the reduced sweep).
+            ax.legend(loc="best")
         ax.set_title(f"{word} stress ratio against normalised UCS (the study's Fig. {fig_no})")
         written.append(save(fig, parent / f"sanding_fig{fig_no}_{word}.png"))
 
