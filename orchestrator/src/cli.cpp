@@ -30,6 +30,12 @@ namespace bdl::orchestrator {
 
 namespace fs = std::filesystem;
 
+std::optional<std::string> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 int error_line(const std::string& message) {
   std::string m = message;
   std::replace(m.begin(), m.end(), '\n', ' ');
@@ -144,16 +150,14 @@ std::string sweep_rerun_reason(const std::string& dir, const std::string& case_y
     return "it was run by " + (bdl.empty() ? std::string("?") : bdl) + " build " + (build.empty() ? "?" : build) +
            ", this is " + version() + " build " + build_id();
   }
-  std::ifstream c(d / "case.yaml", std::ios::binary);
-  if (!c) return "no case.yaml";
-  const std::string was((std::istreambuf_iterator<char>(c)), std::istreambuf_iterator<char>());
-  if (without_comment_lines(was) != without_comment_lines(case_yaml)) return "the case differs from the one it ran";
+  const auto was = read_file((d / "case.yaml").string());
+  if (!was) return "no case.yaml";
+  if (without_comment_lines(*was) != without_comment_lines(case_yaml)) return "the case differs from the one it ran";
   if (liggghts_script) {
     // The case names the script by path; what the run read is in the folder.
-    std::ifstream l(d / kLiggghtsScriptCopy, std::ios::binary);
-    if (!l) return std::string("no ") + kLiggghtsScriptCopy + " (the LIGGGHTS script it ran is not recorded)";
-    const std::string ran((std::istreambuf_iterator<char>(l)), std::istreambuf_iterator<char>());
-    if (ran != *liggghts_script) return "the LIGGGHTS script differs from the one it ran";
+    const auto ran = read_file((d / kLiggghtsScriptCopy).string());
+    if (!ran) return std::string("no ") + kLiggghtsScriptCopy + " (the LIGGGHTS script it ran is not recorded)";
+    if (*ran != *liggghts_script) return "the LIGGGHTS script differs from the one it ran";
   }
   return "";
 }
@@ -174,12 +178,8 @@ int sweep_command(const SweepOptions& o) {
       it.case_yaml = emit_case_yaml(*r.value);
       if (o.skip_done && reads_liggghts_script(*r.value)) {
         const std::string& script = r.value->dem.liggghts->script;
-        std::ifstream in(script, std::ios::binary);
-        if (in) {
-          it.liggghts_script.emplace(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-        } else {
-          it.liggghts_unreadable = "cannot read its LIGGGHTS script '" + script + "'";
-        }
+        it.liggghts_script = read_file(script);
+        if (!it.liggghts_script) it.liggghts_unreadable = "cannot read its LIGGGHTS script '" + script + "'";
       }
       const std::string key = fs::weakly_canonical(fs::absolute(it.dir)).string();
       if (auto prev = dirs.find(key); prev != dirs.end()) {

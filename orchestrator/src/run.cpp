@@ -5,10 +5,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iostream>
-#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "bdl/orchestrator/biaxial.hpp"
@@ -91,9 +89,9 @@ int run_command(const RunOptions& o) {
   if (reads_liggghts_script(c)) {
     liggghts.emplace();
     liggghts->script_name = c.dem.liggghts->script;
-    std::ifstream in(liggghts->script_name, std::ios::binary);
-    if (!in) return error_line("dem.liggghts.script: cannot read '" + liggghts->script_name + "'");
-    liggghts->script.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    auto text = read_file(liggghts->script_name);
+    if (!text) return error_line("dem.liggghts.script: cannot read '" + liggghts->script_name + "'");
+    liggghts->script = std::move(*text);
   }
   if (c.kind == Kind::poiseuille && !o.dem_endpoint.empty()) {
     spdlog::warn("--dem {} is not used: kind {} has no particles", o.dem_endpoint, to_string(c.kind));

@@ -71,8 +71,9 @@
 // time in five, and the damping models differ, so tighter would test
 // chance; a lost force scale or a produced grain left in one solver shows
 // as a factor of several. Measured: native 4, 5, 6 and LIGGGHTS 4, 7, 10
-// after the three segments (from the settled packing: 2, 3, 4 and 2, 3, 5) (4, 5, 9 and 4, 5, 11 at tau = 0.5105; 4, 5, 9
-// and 4, 7, 13 with tau = 0.521). Beyond
+// after the three segments; from the settled packing 2, 3, 4 and 2, 3, 5
+// (4, 5, 9 and 4, 5, 11 at tau = 0.5105; 4, 5, 9 and 4, 7, 13 with
+// tau = 0.521). Beyond
 // 25 kPa they part (measured with tau = 0.521): at 50 kPa native adds 2
 // grains and the LIGGGHTS ring turns catastrophic (27), with the lattice at
 // Mach 0.25 (docs/validation.md).

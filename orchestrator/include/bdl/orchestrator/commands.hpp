@@ -45,6 +45,10 @@ struct SweepOptions {
   bool skip_done = false;              // --skip-done
 };
 
+// Whether a run of the case reads `dem.liggghts.script` (and keeps it as
+// liggghts.in): a kind with grains, on the LIGGGHTS backend.
+bool reads_liggghts_script(const Case& c);
+
 // Why a case must run again, or "" when `dir` holds a finished run of it: its
 // summary.json says "ok" and was written by this build (bdl version and build
 // id), its case.yaml holds the same case (`case_yaml`, as emit_case_yaml
@@ -52,10 +56,6 @@ struct SweepOptions {
 // LIGGGHTS backend (`liggghts_script`: the script's text as the run would read
 // it), the folder's liggghts.in (the script as that run read it) is the same
 // text byte for byte.
-// Whether a run of the case reads `dem.liggghts.script` (and keeps it as
-// liggghts.in): a kind with grains, on the LIGGGHTS backend.
-bool reads_liggghts_script(const Case& c);
-
 std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml,
                                const std::optional<std::string>& liggghts_script = std::nullopt);
 
