@@ -53,6 +53,8 @@ struct StudyParams {
   std::uint64_t cycles = 150000;
   std::uint64_t every = 5000;
   std::uint64_t reload_every = 500;   // boundary re-detection, as the native backend
+  double compaction_friction = 0.0;   // the cases'
+  double compaction_damping = -1;     // < 0: the material's (0.1), as the cases
   double target_void_ratio = 0.20;    // compaction settles, or stops at target - 0.02 (0: at its densest)
   std::uint64_t ramp = 10000;         // cycles from 12.5 kPa to --stress: the orchestrator's ramp, one output interval of the study's cases
   double dt = 1.3333333333333345e-6;  // s, the coupled run's dt_dem (dt_lb / 7)
@@ -81,6 +83,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", p.seed, "placement seed");
   app.add_option("--threads", p.threads, "DEM threads");
   app.add_option("--reload-every", p.reload_every, "cycles between boundary re-detections");
+  app.add_option("--compaction-friction", p.compaction_friction, "grain friction while compacting");
+  app.add_option("--compaction-damping", p.compaction_damping, "local damping while compacting (< 0: the material's)");
   app.add_option("--target-void-ratio", p.target_void_ratio, "compaction target (0: settle at the densest)");
   app.add_option("--ramp", p.ramp, "cycles of the rise from 12.5 kPa to --stress (>= 10)")->check(CLI::Range(10, 100000000));
   CLI11_PARSE(app, argc, argv);
@@ -98,10 +102,12 @@ int main(int argc, char** argv) {
   ring.set_balanced(p.balanced);
   dem::CompactionParams cp;
   cp.stress = 12.5e3;
-  cp.friction = 0.0;
+  cp.friction = p.compaction_friction;
+  cp.local_damping = p.compaction_damping;
   cp.target_void_ratio = p.target_void_ratio;
   cp.tolerance = 0.02;
   const dem::CompactionResult r = dem::compact_ring(w, ring, cp);
+  const dem::RingOutline outline = dem::ring_outline(w, {0, 0});
   const std::size_t bonds = p.bond_strength > 0 ? w.bond_all_contacts({p.bond_strength, p.bond_strength, p.bond_model}) : 0;
   const double cavity_r = 0.5 * p.cavity_diameter;
   const auto bonds_before_drilling = bonds_per_grain(w);
@@ -136,6 +142,11 @@ int main(int argc, char** argv) {
   head["compaction_cycles"] = r.compaction_cycles;
   head["preparation_cycles"] = r.cycles;
   head["radius_m"] = r.radius;
+  head["compaction_friction"] = cp.friction;
+  head["compaction_local_damping"] = cp.local_damping >= 0 ? cp.local_damping : wp.material.local_damping;
+  head["outline_reach_min_m"] = outline.reach_min;
+  head["outline_reach_max_m"] = outline.reach_max;
+  head["outline_fourfold"] = outline.fourfold;
   head["bonds"] = bonds;
   head["drilled"] = drilled;
   head["drilled_loose"] = drilled_loose;

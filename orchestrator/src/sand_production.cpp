@@ -126,13 +126,18 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   specimen["void_ratio"] = prep.void_ratio();
   specimen["void_ratio_within_tolerance"] = prep.within_tolerance();
   specimen["radius_m"] = prep.radius_m();
+  specimen["outline"] = {{"reach_min_m", prep.outline_reach_min_m()},
+                         {"reach_max_m", prep.outline_reach_max_m()},
+                         {"fourfold", prep.outline_fourfold()}};
   specimen["bonds"] = prep.bonds();
   specimen["bonds_intact_after_drilling"] = prep.bonds_intact();
   specimen["preparation_cycles"] = prep.cycles();
   specimen["preparation_wall_time_s"] = prep.wall_time_s();
   summary["specimen"] = specimen;
-  spdlog::info("ring: radius {:.4g} m, void ratio {:.4f}, {} grains after drilling ({} drilled), {} bonds, {:.1f} s",
-               prep.radius_m(), prep.void_ratio(), after_drilling, prep.drilled(), prep.bonds(), prep.wall_time_s());
+  spdlog::info("ring: radius {:.4g} m (outer reach {:.4g}-{:.4g} m, diagonals over axes {:.3f}), void ratio {:.4f}, "
+               "{} grains after drilling ({} drilled), {} bonds, {:.1f} s",
+               prep.radius_m(), prep.outline_reach_min_m(), prep.outline_reach_max_m(), prep.outline_fourfold(),
+               prep.void_ratio(), after_drilling, prep.drilled(), prep.bonds(), prep.wall_time_s());
 
   // ---- the fluid around it, and the coupling
   const v1::ConfigureReply lconf = lbm.configure(ring_lbm_config(c, prep.radius_m(), cavity_r));

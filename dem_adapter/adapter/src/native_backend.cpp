@@ -334,6 +334,10 @@ Prepared NativeBackend::prepare(const PrepareSpec& spec) {
     n.ring->set_balanced(spec.balanced_load);  // compact_ring applies it once compacted
     r = dem::compact_ring(*n.world, *n.ring, cp);
     out.radius = r.radius;
+    const dem::RingOutline o = dem::ring_outline(*n.world, {0, 0});
+    out.outline_reach_min = o.reach_min;
+    out.outline_reach_max = o.reach_max;
+    out.outline_fourfold = o.fourfold;
   } else {
     n.walls = dem::add_rectangle_walls(*n.world, {0, 0}, pl.width, pl.height, spec.compaction_stress);
     r = dem::compact_rectangle(*n.world, n.walls, cp);

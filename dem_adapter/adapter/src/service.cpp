@@ -17,6 +17,11 @@ using v1::Error;
 
 namespace {
 
+// A ring whose diagonals reach 5 % farther (or less far) than its axes is
+// visibly square: a TWHC specimen is a cylinder. The study's ring compacted
+// at the material's local damping of 0.1 measured 1.155.
+constexpr double kOutlineFourfoldWarn = 0.05;
+
 [[noreturn]] void invalid(const std::string& what) { throw RequestError(Error::CODE_INVALID_ARGUMENT, what); }
 
 // Runs a backend call, mapping its exceptions to protocol errors.
@@ -284,6 +289,12 @@ void Service::prepare(const v1::DemPrepare& wire, v1::Reply& reply) {
                  "{} grains left, {:.2f} s",
                  r.void_ratio, r.cycles, r.settled ? "settled" : "not settled", r.radius, r.bonds, r.drilled, r.grains,
                  r.wall_time);
+    spdlog::info("prepare: outer reach per 10-degree sector {:.4g}-{:.4g} m, diagonals over axes {:.3f}",
+                 r.outline_reach_min, r.outline_reach_max, r.outline_fourfold);
+    if (std::abs(r.outline_fourfold - 1) > kOutlineFourfoldWarn)
+      spdlog::warn("prepare: the ring is not round: its diagonals reach {:.3f} times as far as its axes "
+                   "(local damping while compacting presses a ring towards a square; dem_adapter/README.md)",
+                   r.outline_fourfold);
     if (s.outer_radius > 0 && std::abs(r.radius - s.outer_radius) > 0.25 * s.outer_radius)
       spdlog::warn("prepare: reached radius {:.4g} m is far from the requested outer radius {:.4g} m "
                    "(the grain count sets the size)",
@@ -300,6 +311,9 @@ void Service::prepare(const v1::DemPrepare& wire, v1::Reply& reply) {
   out->set_grains(static_cast<std::uint32_t>(r.grains));
   out->set_void_ratio(r.void_ratio);
   out->set_radius_m(r.radius);
+  out->set_outline_reach_min_m(r.outline_reach_min);
+  out->set_outline_reach_max_m(r.outline_reach_max);
+  out->set_outline_fourfold(r.outline_fourfold);
   out->set_width_m(r.width);
   out->set_height_m(r.height);
   out->set_cycles(r.cycles);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -494,6 +495,57 @@ CompactionResult compact_ring(World& world, RingBoundary& boundary, const Compac
   r.radius = std::sqrt(r.area / kPi);
   r.boundary_stress = p.stress;
   return r;
+}
+
+RingOutline ring_outline(const World& world, Vec2 centre, int sectors) {
+  if (sectors < 8) throw std::invalid_argument("ring outline: at least 8 sectors");
+  if (world.size() == 0) throw std::invalid_argument("ring outline: no grains");
+  const auto ns = static_cast<std::size_t>(sectors);
+  std::vector<double> reach(ns, 0.0);
+  const auto sector_of = [&](Vec2 d) {
+    const double a = std::atan2(d.y, d.x) + kPi;  // 0 .. 2 pi
+    return std::min(ns - 1, static_cast<std::size_t>(a / (2 * kPi) * sectors));
+  };
+  const auto take = [&](Vec2 p) {
+    const Vec2 d = p - centre;
+    auto& r = reach[sector_of(d)];
+    r = std::max(r, norm(d));
+  };
+  for (std::size_t i = 0; i < world.size(); ++i) {
+    const Shape& s = world.shape(i);
+    if (!s.is_disc()) {
+      for (const Vec2& v : world.world_vertices(i)) take(v);
+      continue;
+    }
+    // A disc: its farthest point from the centre.
+    const Vec2 c{world.x()[i], world.y()[i]};
+    const Vec2 d = c - centre;
+    const double l = norm(d);
+    take(l > 0 ? c + (s.radius() / l) * d : c + Vec2{s.radius(), 0});
+  }
+  RingOutline o;
+  o.reach_min = std::numeric_limits<double>::max();
+  double sum = 0, diag = 0, axis = 0;
+  int held = 0, n_diag = 0, n_axis = 0;
+  for (std::size_t k = 0; k < ns; ++k) {
+    if (!(reach[k] > 0)) continue;
+    ++held;
+    sum += reach[k];
+    o.reach_min = std::min(o.reach_min, reach[k]);
+    o.reach_max = std::max(o.reach_max, reach[k]);
+    const double mid_deg = -180.0 + (static_cast<double>(k) + 0.5) * 360.0 / sectors;
+    const double m = std::fmod(mid_deg + 360.0, 90.0);  // 0 .. 90 from the last axis
+    if (std::abs(m - 45.0) <= 10.0) {
+      diag += reach[k];
+      ++n_diag;
+    } else if (m <= 10.0 || m >= 80.0) {
+      axis += reach[k];
+      ++n_axis;
+    }
+  }
+  o.reach_mean = sum / held;
+  o.fourfold = n_diag > 0 && n_axis > 0 && axis > 0 ? (diag / n_diag) / (axis / n_axis) : 0.0;
+  return o;
 }
 
 std::vector<std::uint32_t> remove_inside(World& world, Vec2 centre, double radius) {

@@ -246,6 +246,28 @@ TEST(AdapterService, RefusedPrepareKeepsThePreviousSpecimen) {
   EXPECT_EQ(static_cast<std::uint32_t>(f.state().dem_state().id_size()), pr.grains());
 }
 
+// The prepared ring's outline: its largest reach is the farthest vertex of
+// any grain (read back from the grains' outlines, no step between), its least
+// one no larger, and a ring of 150 grains is round to within a quarter.
+TEST(AdapterService, TheRingsOutlineIsReported) {
+  Fixture f;
+  f.configure(config(150, 0));
+  const auto pr = f.prepare(ring(false, false)).dem_prepared();
+  ASSERT_GT(pr.outline_reach_max_m(), 0.0);
+  f.req.mutable_dem_state()->set_outlines(true);
+  const auto st = f.send(f.req).dem_state();
+  ASSERT_GT(st.outline_x_size(), 0);
+  double far = 0;
+  for (int k = 0; k < st.outline_x_size(); ++k) far = std::max(far, std::hypot(st.outline_x(k), st.outline_y(k)));
+  EXPECT_NEAR(pr.outline_reach_max_m(), far, 1e-12);
+  EXPECT_GT(pr.outline_reach_min_m(), 0.5 * pr.outline_reach_max_m());
+  EXPECT_LE(pr.outline_reach_min_m(), pr.outline_reach_max_m());
+  // The reached area's disc lies within the farthest reach (its outline
+  // points stand out by an equivalent radius, at most 3 % of a grain more).
+  EXPECT_LT(pr.radius_m(), pr.outline_reach_max_m() + 1e-4);
+  EXPECT_NEAR(pr.outline_fourfold(), 1.0, 0.25);
+}
+
 // The study compacts with other damping than it tests with: a compaction
 // damping changes the preparation only, and one outside [0, 1] is refused.
 TEST(AdapterService, ACompactionDampingChangesThePreparationAndIsRangeChecked) {

@@ -9,12 +9,14 @@
 // loads add up to sigma * perimeter * depth; drilling removes exactly the
 // grains whose centres lie in the cavity; a rectangle compacted by four
 // servo walls (friction 0.05) settles with the walls at the compaction
-// stress (1 %) and a dense void ratio, keeping the placement's aspect (10 %).
+// stress (1 %) and a dense void ratio, keeping the placement's aspect (10 %);
+// ring_outline tells a circle of grains from a square of them.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <iostream>
+#include <memory>
 #include <numbers>
 #include <vector>
 
@@ -216,6 +218,51 @@ TEST(Specimen, OnlyTheLooseGrainsAtTheFaceAreTakenOut) {
   EXPECT_TRUE(w.contains(bonded_b));
   EXPECT_TRUE(w.contains(loose_far));
   EXPECT_EQ(w.bonds_intact(), 1u);
+}
+
+// ring_outline: discs whose centres lie on a circle reach equally far in
+// every sector; on an axis-aligned square the diagonal sectors reach farther
+// than the axis ones, and the other way round for the square turned by 45
+// degrees.
+TEST(Specimen, RingOutlineTellsACircleFromASquare) {
+  const double rd = 1e-3;
+  const auto discs_at = [&](const std::vector<Vec2>& centres) {
+    auto w = std::make_unique<World>(WorldParams{});
+    for (Vec2 c : centres) w->add_grain(Shape::disc(2 * rd), {c.x, c.y, 0});
+    return w;
+  };
+  const double r_circle = 0.05;
+  std::vector<Vec2> circle;
+  for (int k = 0; k < 180; ++k) {
+    const double a = 2 * kPi * (k + 0.5) / 180;
+    circle.push_back({r_circle * std::cos(a), r_circle * std::sin(a)});
+  }
+  const RingOutline oc = ring_outline(*discs_at(circle), {0, 0});
+  EXPECT_NEAR(oc.reach_min, r_circle + rd, 1e-12);
+  EXPECT_NEAR(oc.reach_max, r_circle + rd, 1e-12);
+  EXPECT_NEAR(oc.fourfold, 1.0, 1e-12);
+
+  const double half = 0.04;
+  for (const double turn : {0.0, kPi / 4}) {
+    std::vector<Vec2> square;
+    for (int side = 0; side < 4; ++side)
+      for (int k = 0; k < 40; ++k) {
+        const double t = -half + 2 * half * k / 40.0;  // along the side, the corner at k = 0
+        const Vec2 local = side == 0 ? Vec2{half, t} : side == 1 ? Vec2{-t, half} : side == 2 ? Vec2{-half, -t} : Vec2{t, -half};
+        square.push_back({local.x * std::cos(turn) - local.y * std::sin(turn),
+                          local.x * std::sin(turn) + local.y * std::cos(turn)});
+      }
+    const RingOutline os = ring_outline(*discs_at(square), {0, 0});
+    EXPECT_NEAR(os.reach_max, half * std::sqrt(2.0) + rd, 1e-12) << "turn " << turn;  // a corner
+    EXPECT_GE(os.reach_min, half + rd - 1e-12) << "turn " << turn;
+    if (turn == 0) {
+      EXPECT_GT(os.fourfold, 1.25);
+    } else {
+      EXPECT_LT(os.fourfold, 1 / 1.25);
+    }
+  }
+  EXPECT_THROW(ring_outline(*discs_at(circle), {0, 0}, 4), std::invalid_argument);
+  EXPECT_THROW(ring_outline(World(WorldParams{}), {0, 0}), std::invalid_argument);
 }
 
 TEST(Specimen, RectangleSettlesUnderServoWalls) {

@@ -111,6 +111,10 @@ struct Prepared {
   std::size_t grains = 0;  // after drilling
   double void_ratio = 0;
   double radius = 0;              // m, ring: radius of the disc of the reached area
+  // Ring, once compacted: the farthest grain point per 10-degree sector, its
+  // least and largest (m), and the diagonals' mean over the axes' (1: round;
+  // bdl::dem::ring_outline).
+  double outline_reach_min = 0, outline_reach_max = 0, outline_fourfold = 0;
   double width = 0, height = 0;   // m, rectangle
   std::uint64_t cycles = 0;
   double wall_time = 0;           // s

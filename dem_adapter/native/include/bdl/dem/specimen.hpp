@@ -223,6 +223,22 @@ double ring_void_ratio(const World& world, const RingBoundary& boundary);
 // boundary's loads stay applied afterwards (they are external forces).
 CompactionResult compact_ring(World& world, RingBoundary& boundary, const CompactionParams& params);
 
+// How round a ring specimen is, seen from `centre`: per angular sector of
+// 360 / sectors degrees (sector k from -180 + k * 360 / sectors), the
+// farthest point of any grain (a vertex, or a disc's edge). DESIGN.md 7's
+// local damping acts on each Cartesian component, so it is not rotation
+// invariant, and a ring compacted with it is pressed towards a square with
+// its corners on the diagonals: `fourfold` measures that.
+struct RingOutline {
+  double reach_min = 0, reach_max = 0, reach_mean = 0;  // m, over the sectors that hold a grain
+  // Mean reach of the sectors whose middle lies within 10 degrees of a
+  // diagonal over that of the sectors within 10 degrees of an axis (1 for a
+  // circle, sqrt(2) for an axis-aligned square's corners against its sides).
+  double fourfold = 0;
+};
+// Throws std::invalid_argument for fewer than 8 sectors or no grains.
+RingOutline ring_outline(const World& world, Vec2 centre, int sectors = 36);
+
 // Removes the grains whose centroids lie within `radius` of `centre` (the
 // cavity) and returns their ids.
 std::vector<std::uint32_t> remove_inside(World& world, Vec2 centre, double radius);
