@@ -53,8 +53,10 @@ struct StudyParams {
   std::uint64_t cycles = 150000;
   std::uint64_t every = 5000;
   std::uint64_t reload_every = 500;   // boundary re-detection, as the native backend
-  double compaction_friction = 0.0;   // the cases'
-  double compaction_damping = -1;     // < 0: the material's (0.1), as the cases
+  // The defaults are the recipe the tables of dem_adapter/README.md were
+  // measured with (a square ring); cases/twhc now compact at 0.1 and 0.
+  double compaction_friction = 0.0;
+  double compaction_damping = -1;     // < 0: the material's (0.1)
   double target_void_ratio = 0.20;    // compaction settles, or stops at target - 0.02 (0: at its densest)
   std::uint64_t ramp = 10000;         // cycles from 12.5 kPa to --stress: the orchestrator's ramp, one output interval of the study's cases
   double dt = 1.3333333333333345e-6;  // s, the coupled run's dt_dem (dt_lb / 7)

@@ -26,7 +26,7 @@ dem:
     # rounded square (outer reach 61-74 mm, diagonals over axes 1.15). The study
     # compacts dense assemblies with negligible damping (section 3.3, step 2);
     # the friction of 0.1 is what dissipates instead (frictionless and undamped,
-    # the grains never settle). Reached: 0.1955, reach 65.8-69.9 mm, 1.016.
+    # the grains had not settled after 300 s). Reached: 0.1955, reach 65.8-69.9 mm, 1.016.
     compaction: {stress: 12.5e3, friction: 0.1, local_damping: 0, target_void_ratio: 0.20}
 lbm:
   spacing: 2.0e-4          # m

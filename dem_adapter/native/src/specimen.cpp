@@ -498,7 +498,8 @@ CompactionResult compact_ring(World& world, RingBoundary& boundary, const Compac
 }
 
 RingOutline ring_outline(const World& world, Vec2 centre, int sectors) {
-  if (sectors < 8) throw std::invalid_argument("ring outline: at least 8 sectors");
+  // A multiple of 4, so that the four quadrants are classified alike.
+  if (sectors < 8 || sectors % 4 != 0) throw std::invalid_argument("ring outline: the sector count must be a multiple of 4");
   if (world.size() == 0) throw std::invalid_argument("ring outline: no grains");
   const auto ns = static_cast<std::size_t>(sectors);
   std::vector<double> reach(ns, 0.0);
@@ -517,7 +518,6 @@ RingOutline ring_outline(const World& world, Vec2 centre, int sectors) {
       for (const Vec2& v : world.world_vertices(i)) take(v);
       continue;
     }
-    // A disc: its farthest point from the centre.
     const Vec2 c{world.x()[i], world.y()[i]};
     const Vec2 d = c - centre;
     const double l = norm(d);
@@ -534,17 +534,22 @@ RingOutline ring_outline(const World& world, Vec2 centre, int sectors) {
     o.reach_min = std::min(o.reach_min, reach[k]);
     o.reach_max = std::max(o.reach_max, reach[k]);
     const double mid_deg = -180.0 + (static_cast<double>(k) + 0.5) * 360.0 / sectors;
+    // Half-open bounds between sector middles: no middle lies on one.
     const double m = std::fmod(mid_deg + 360.0, 90.0);  // 0 .. 90 from the last axis
-    if (std::abs(m - 45.0) <= 10.0) {
+    if (std::abs(m - 45.0) < 12.5) {
       diag += reach[k];
       ++n_diag;
-    } else if (m <= 10.0 || m >= 80.0) {
+    } else if (m < 12.5 || m > 77.5) {
       axis += reach[k];
       ++n_axis;
     }
   }
+  if (held == 0) throw std::invalid_argument("ring outline: no grain reaches out of the centre");
+  if (n_diag == 0 || n_axis == 0)
+    throw std::invalid_argument("ring outline: " + std::to_string(sectors) +
+                                " sectors leave no sector near an axis or a diagonal");
   o.reach_mean = sum / held;
-  o.fourfold = n_diag > 0 && n_axis > 0 && axis > 0 ? (diag / n_diag) / (axis / n_axis) : 0.0;
+  o.fourfold = (diag / n_diag) / (axis / n_axis);
   return o;
 }
 

@@ -262,6 +262,9 @@ TEST(Specimen, RingOutlineTellsACircleFromASquare) {
     }
   }
   EXPECT_THROW(ring_outline(*discs_at(circle), {0, 0}, 4), std::invalid_argument);
+  EXPECT_THROW(ring_outline(*discs_at(circle), {0, 0}, 38), std::invalid_argument);  // not a multiple of 4
+  EXPECT_THROW(ring_outline(*discs_at(circle), {0, 0}, 12), std::invalid_argument);  // no middle near an axis
+  EXPECT_NEAR(ring_outline(*discs_at(circle), {0, 0}, 72).fourfold, 1.0, 1e-12);
   EXPECT_THROW(ring_outline(World(WorldParams{}), {0, 0}), std::invalid_argument);
 }
 

@@ -231,12 +231,15 @@ CompactionResult compact_ring(World& world, RingBoundary& boundary, const Compac
 // its corners on the diagonals: `fourfold` measures that.
 struct RingOutline {
   double reach_min = 0, reach_max = 0, reach_mean = 0;  // m, over the sectors that hold a grain
-  // Mean reach of the sectors whose middle lies within 10 degrees of a
-  // diagonal over that of the sectors within 10 degrees of an axis (1 for a
-  // circle, sqrt(2) for an axis-aligned square's corners against its sides).
+  // Mean reach of the sectors whose middle lies less than 12.5 degrees from a
+  // diagonal over that of the sectors whose middle lies less than 12.5
+  // degrees from an axis (with 36 sectors: the three around each diagonal,
+  // the two either side of each axis). 1 for a circle; about 1.3 for an
+  // axis-aligned square.
   double fourfold = 0;
 };
-// Throws std::invalid_argument for fewer than 8 sectors or no grains.
+// Throws std::invalid_argument for no grains, or for a sector count that is
+// not a multiple of 4 or leaves either group empty (8, 12 or 16 do).
 RingOutline ring_outline(const World& world, Vec2 centre, int sectors = 36);
 
 // Removes the grains whose centroids lie within `radius` of `centre` (the
