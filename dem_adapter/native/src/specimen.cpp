@@ -525,12 +525,11 @@ RingOutline ring_outline(const World& world, Vec2 centre, int sectors) {
   }
   RingOutline o;
   o.reach_min = std::numeric_limits<double>::max();
-  double sum = 0, diag = 0, axis = 0;
+  double diag = 0, axis = 0;
   int held = 0, n_diag = 0, n_axis = 0;
   for (std::size_t k = 0; k < ns; ++k) {
     if (!(reach[k] > 0)) continue;
     ++held;
-    sum += reach[k];
     o.reach_min = std::min(o.reach_min, reach[k]);
     o.reach_max = std::max(o.reach_max, reach[k]);
     const double mid_deg = -180.0 + (static_cast<double>(k) + 0.5) * 360.0 / sectors;
@@ -548,7 +547,6 @@ RingOutline ring_outline(const World& world, Vec2 centre, int sectors) {
   if (n_diag == 0 || n_axis == 0)
     throw std::invalid_argument("ring outline: " + std::to_string(sectors) +
                                 " sectors leave no sector near an axis or a diagonal");
-  o.reach_mean = sum / held;
   o.fourfold = (diag / n_diag) / (axis / n_axis);
   return o;
 }

@@ -230,7 +230,7 @@ CompactionResult compact_ring(World& world, RingBoundary& boundary, const Compac
 // invariant, and a ring compacted with it is pressed towards a square with
 // its corners on the diagonals: `fourfold` measures that.
 struct RingOutline {
-  double reach_min = 0, reach_max = 0, reach_mean = 0;  // m, over the sectors that hold a grain
+  double reach_min = 0, reach_max = 0;  // m, over the sectors that hold a grain
   // Mean reach of the sectors whose middle lies less than 12.5 degrees from a
   // diagonal over that of the sectors whose middle lies less than 12.5
   // degrees from an axis (with 36 sectors: the three around each diagonal,
