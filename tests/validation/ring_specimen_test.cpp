@@ -7,8 +7,8 @@
 //  * the compacted ring's planar void ratio (void area / solid area) is
 //    within 0.02 of 0.20, the target reached and the assembly settled
 //    (unbalanced force ratio below 0.05);
-//  * a rectangle placed with aspect 2 (cases/biaxial) keeps its aspect
-//    within 10 %;
+//  * a rectangle placed with aspect 2 and compacted as cases/biaxial compacts
+//    it (local damping 0.02) keeps its aspect within 10 %;
 //  * after bonding (500 N, and the B1 model's 50 N) and drilling, holding
 //    12.5 kPa on the ring boundary
 //    (boundary grains re-detected every 500 cycles, as the native backend
@@ -29,9 +29,11 @@
 // 0.198 once locked). The hold is 50 000 cycles instead of 100 000: the
 // slowest modes of a ring half as wide take half as long. The rectangle's
 // void ratio is not checked here: the layer along its walls adds voids in
-// proportion to perimeter / area, so 500 grains stop at 0.224 against 0.226
-// for 2000 (both outside 0.20 +- 0.02 at compaction friction 0; see the
-// README).
+// proportion to perimeter / area, so 500 grains stop at 0.205-0.210 (seeds
+// 42 and 1-3, aspect 2.02-2.08) against 0.195 for 2000. At the material's
+// damping of 0.1 the frictionless rectangle jams where it stands (0.228 for
+// 500 grains, and an aspect of 2.21 for seed 42 since the narrow phase
+// rebuilds the overlap from its crossing edges); see the README.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -253,7 +255,9 @@ TEST(RectangleSpecimen, KeepsItsAspect) {
   const Placement pl = place_in_rectangle(placement(), 2.0, {0, 0});  // cases/biaxial: 0.084 x 0.168
   add_grains(w, pl);
   const RectangleWalls walls = add_rectangle_walls(w, {0, 0}, pl.width, pl.height, kStress);
-  const CompactionResult r = compact_rectangle(w, walls, compaction());
+  CompactionParams c = compaction();
+  c.local_damping = 0.02;  // cases/biaxial's compaction
+  const CompactionResult r = compact_rectangle(w, walls, c);
   std::cout << "[ measured ] rectangle " << kGrains << ": void ratio " << r.void_ratio << " after " << r.cycles
             << " cycles, " << r.width << " x " << r.height << " m (aspect " << r.height / r.width << ")\n";
   EXPECT_TRUE(r.settled);

@@ -260,6 +260,125 @@ std::size_t clip_polygons(std::span<const Vec2> a, Vec2 ca, double ra, std::span
   return n;
 }
 
+int next_of(int k, int n) { return k + 1 == n ? 0 : k + 1; }
+int prev_of(int k, int n) { return k == 0 ? n - 1 : k - 1; }
+
+// Whether v lies strictly inside the part R of `poly` (n vertices) cut off by
+// a chord from pf on edge jf to pl on edge jl: R = {pf, c_0, ..., c_{m-1},
+// pl}, with c_k = poly[jf + 1 + k] and c_{m-1} = poly[jl] (m = n when
+// jf == jl). R is convex; for m > 4 v is tested against its sub-polygon {pf,
+// c_0, c_1, c_{m-2}, c_{m-1}, pl}, the lines of the first two and last two
+// edges, one diagonal and the chord. A vertex of the other body's cap lies
+// within the overlap's depth of the chord, well inside that sub-polygon
+// unless the overlap is a sizeable part of the grain; then the test fails
+// and the caller clips.
+bool inside_cut(const Vec2* poly, int n, int jf, int jl, Vec2 pf, Vec2 pl, Vec2 v) {
+  const auto left_of = [&](Vec2 p0, Vec2 p1) { return cross(p1 - p0, v - p0) > 0; };
+  const auto inside_line = [&](int j) { return left_of(poly[j], poly[next_of(j, n)]); };
+  const int m = jf == jl ? n : (jl - jf + n) % n;
+  if (!left_of(pl, pf)) return false;
+  if (m <= 4) {
+    for (int j = jf, c = 0; c <= m; j = next_of(j, n), ++c)
+      if (!inside_line(j)) return false;
+    return true;
+  }
+  const int j1 = next_of(jf, n), jm = prev_of(jl, n);
+  return inside_line(jf) && inside_line(j1) && inside_line(jm) && inside_line(jl) &&
+         left_of(poly[next_of(j1, n)], poly[jm]);
+}
+
+// Where edge k of p (from p[k] to its next vertex) crosses the edge line of q
+// from q0 along eq, going in (`entering`: p[k] outside, the next vertex
+// inside) or out, and the edge of q from q0 to q0 + eq crosses p's edge line
+// the other way: then the two edges properly cross (strict signs). The point
+// is found on p's edge, as a clipping step finds it.
+bool edges_cross(const Vec2* p, int np, int k, Vec2 q0, Vec2 eq, bool entering, Vec2& at) {
+  const Vec2 p0 = p[k], ep = p[next_of(k, np)] - p0;
+  const double s0 = cross(eq, p0 - q0), s1 = cross(eq, p0 + ep - q0);
+  const double u0 = cross(ep, q0 - p0), u1 = cross(ep, q0 + eq - p0);
+  if (entering ? !(s0 < 0 && s1 > 0 && u0 > 0 && u1 < 0) : !(s0 > 0 && s1 < 0 && u0 < 0 && u1 > 0)) return false;
+  at = p0 + (s0 / (s0 - s1)) * ep;
+  return true;
+}
+
+// The contact of A and B from the crossing edges `e`, when they are the
+// crossing edges of A and B's overlap now; false (g untouched) when they are
+// not, or when the chord is too short for its normal. True with g not
+// touching when the overlap they give is below the clipping's touching
+// threshold. The test is exact up to roundoff: the two crossings are proper
+// crossings of the two edges, A's boundary between them (counter-clockwise
+// from the entry) lies inside B and B's between them inside A. By convexity
+// the chord's line then has A's cap and B's cap on its two sides, each inside
+// the other body, and the rest of each body on the far side, so the overlap
+// is exactly the two caps: the polygon entry, A's vertices, exit, B's vertices.
+bool from_crossings(const Vec2* a, int na, const Vec2* b, int nb, const CrossingEdges& e, double scale2,
+                    ContactGeometry& g) {
+  const int i1 = e.a_enter, j1 = e.b_enter, i2 = e.a_leave, j2 = e.b_leave;
+  if (i1 >= na || i2 >= na || j1 >= nb || j2 >= nb) return false;
+  Vec2 p_in, p_out;
+  if (!edges_cross(a, na, i1, b[j1], b[next_of(j1, nb)] - b[j1], true, p_in)) return false;
+  if (!edges_cross(a, na, i2, b[j2], b[next_of(j2, nb)] - b[j2], false, p_out)) return false;
+  // The shoelace about p_in: its own two terms vanish.
+  double a2 = 0;
+  Vec2 last{0, 0};
+  for (int k = next_of(i1, na), c = (i2 - i1 + na) % na; c > 0; k = next_of(k, na), --c) {
+    if (!inside_cut(b, nb, j1, j2, p_in, p_out, a[k])) return false;
+    const Vec2 q = a[k] - p_in;
+    a2 += cross(last, q);
+    last = q;
+  }
+  {
+    const Vec2 q = p_out - p_in;
+    a2 += cross(last, q);
+    last = q;
+  }
+  for (int k = next_of(j2, nb), c = (j1 - j2 + nb) % nb; c > 0; k = next_of(k, nb), --c) {
+    if (!inside_cut(a, na, i2, i1, p_out, p_in, b[k])) return false;
+    const Vec2 q = b[k] - p_in;
+    a2 += cross(last, q);
+    last = q;
+  }
+  const double area = 0.5 * a2;
+  if (!(area > 1e-14 * scale2)) {
+    g = {};
+    return true;
+  }
+  const Vec2 c = p_out - p_in;
+  const double len = norm(c);
+  if (!(len * len > 1e-20 * scale2)) return false;
+  g = {};
+  g.touching = true;
+  g.area = area;
+  g.normal = {c.y / len, -c.x / len};
+  g.chord = len;
+  g.chord_start = p_in;
+  g.chord_end = p_out;
+  g.point = 0.5 * (p_out + p_in);
+  g.overlap = area / len;
+  return true;
+}
+
+// The crossing edges of a clipped overlap polygon (A the subject, tags below
+// na A's edges), when its boundary switches body exactly twice.
+bool crossing_edges(const Vertex* v, std::size_t n, int na, CrossingEdges& e) {
+  if (n < 3) return false;
+  int n_in = 0, n_out = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int here = v[k].tag, next = v[k + 1 == n ? 0 : k + 1].tag;
+    if (here >= na && next < na) {
+      // B's chain ends, A's begins: A's boundary enters B here.
+      ++n_in;
+      e.b_enter = static_cast<std::uint8_t>(here - na);
+      e.a_enter = static_cast<std::uint8_t>(next);
+    } else if (here < na && next >= na) {
+      ++n_out;
+      e.a_leave = static_cast<std::uint8_t>(here);
+      e.b_leave = static_cast<std::uint8_t>(next - na);
+    }
+  }
+  return n_in == 1 && n_out == 1;
+}
+
 double max_radius(std::span<const Vec2> a, Vec2 c) {
   double r2 = 0;
   for (const auto& p : a) r2 = std::max(r2, dot(p - c, p - c));
@@ -282,12 +401,30 @@ std::vector<Vec2> overlap_polygon(std::span<const Vec2> a, std::span<const Vec2>
 }
 
 ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb,
-                                ClipScratch& scratch, const PolygonPairHints& hints) {
+                                ClipScratch& scratch, const PolygonPairHints& hints, CrossingEdges& edges) {
   if (a.size() < 3 || b.size() < 3) return {};
   const double scale2 = std::max(hints.extent2_a, hints.extent2_b);
+  const int na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
+  ContactGeometry g;
+  if (edges.known() && from_crossings(a.data(), na, b.data(), nb, edges, scale2, g)) return g;
   std::size_t n = clip_polygons(a, ca, hints.radius_a, b, scratch);
   n = drop_repeats(scratch.a.data(), n, 1e-28 * scale2);
-  return finish(scratch.a.data(), n, static_cast<int>(a.size()), scale2, unit_or_x(cb - ca), true);
+  // The clipping found the overlap; its crossing edges give the contact, so
+  // that the contact is the same whether they were known before or not.
+  CrossingEdges found;
+  if (na <= CrossingEdges::kMaxVertices && nb <= CrossingEdges::kMaxVertices &&
+      crossing_edges(scratch.a.data(), n, na, found) && from_crossings(a.data(), na, b.data(), nb, found, scale2, g)) {
+    edges = found;
+    return g;
+  }
+  edges = {};
+  return finish(scratch.a.data(), n, na, scale2, unit_or_x(cb - ca), true);
+}
+
+ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb,
+                                ClipScratch& scratch, const PolygonPairHints& hints) {
+  CrossingEdges edges;
+  return polygon_polygon(a, ca, b, cb, scratch, hints, edges);
 }
 
 ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb,

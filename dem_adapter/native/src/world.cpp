@@ -120,6 +120,8 @@ struct World::Impl {
   // are not touching usually stay apart for many steps along the same edge
   // line, so that one line is tried before the full test.
   std::vector<std::uint8_t> witness;
+  // Per neighbour pair, the crossing edges of its last contact (contact.hpp).
+  std::vector<CrossingEdges> crossings;
   std::vector<double> x_build, y_build;
   bool dirty = true;
   double skin = 0;
@@ -309,15 +311,17 @@ struct World::Impl {
     }
     std::sort(pairs.begin(), pairs.end());
     witness.assign(pairs.size(), kNoWitness);
+    crossings.assign(pairs.size(), CrossingEdges{});
     same_candidates = false;
   }
 
   // ---- geometry of a grain pair -----------------------------------------------
   // `sat` asks for the cheap rejection tests first (for pairs that did not
   // touch in the last step); `w`, if given, is the pair's witness, read and
-  // updated. Neither changes the result, only how fast a pair apart is found.
+  // updated; so are the crossing edges `e`. None changes the result, only
+  // how fast it is found.
   ContactGeometry pair_geometry(std::size_t a, std::size_t b, ClipScratch& s, bool sat = true,
-                                std::uint8_t* w = nullptr) const {
+                                std::uint8_t* w = nullptr, CrossingEdges* e = nullptr) const {
     const Vec2 ca{x[a], y[a]}, cb{x[b], y[b]};
     const Vec2 d = cb - ca;
     const double r = bound[a] + bound[b];
@@ -332,7 +336,8 @@ struct World::Impl {
       return g;
     }
     if (sat && (d.x != 0 || d.y != 0) && separated(a, b, ca, d, w)) return {};
-    return polygon_polygon(verts(a), ca, verts(b), cb, s, {bound[a], ext2[a], ext2[b]});
+    CrossingEdges unknown;
+    return polygon_polygon(verts(a), ca, verts(b), cb, s, {bound[a], ext2[a], ext2[b]}, e != nullptr ? *e : unknown);
   }
 
   // Cheap rejection (separating-axis tests): most pairs whose bounding
@@ -427,11 +432,12 @@ struct World::Impl {
     const History* prev = cand_prev[k] >= 0 ? &hist[static_cast<std::size_t>(cand_prev[k])] : nullptr;
     const bool bonded = prev != nullptr && prev->bonded;
     // A pair that touched in the last step nearly always still does: straight
-    // to the clipping.
+    // to the overlap, from its crossing edges if they still hold.
     std::uint8_t* w = cand_pair[k] >= 0 ? &witness[static_cast<std::size_t>(cand_pair[k])] : nullptr;
+    CrossingEdges* e = cand_pair[k] >= 0 ? &crossings[static_cast<std::size_t>(cand_pair[k])] : nullptr;
     const bool beam = bonded && prev->width > 0;
     // (One expression, so that the geometry is built in place.)
-    ContactGeometry g = beam ? ContactGeometry{} : pair_geometry(a, b, s, prev == nullptr, w);
+    ContactGeometry g = beam ? ContactGeometry{} : pair_geometry(a, b, s, prev == nullptr, w, e);
     if (!g.touching && !bonded) return;  // (a beam bond is bonded)
 
     const MaterialParams& m = params.material;
@@ -509,7 +515,7 @@ struct World::Impl {
     }
     if (res.broke && beam) {
       // From the break on, an ordinary contact: the shapes' geometry.
-      g = pair_geometry(a, b, s, true, w);
+      g = pair_geometry(a, b, s, true, w, e);
       if (g.touching) {
         n = g.normal;
         p = g.point;

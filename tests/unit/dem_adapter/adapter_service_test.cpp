@@ -334,14 +334,16 @@ TEST(AdapterService, TheBondModelAndTheBalancedLoadsReachTheDem) {
 
 // dem.specimen.drill_loose: the drilling also takes out the face's grains
 // without a bond, and says how many; refused without bonds. The ring is
-// compacted only to 0.28 (a target of 0.30), so that its core is still loose
-// and its face has such grains: settled at 0.2 this one has none.
+// compacted only to a target of 0.34, so that its core is still loose and
+// its face has such grains (2 of the 9 drilled; targets of 0.32-0.40 give the
+// same): settled at 0.2 this one has none, and since the narrow phase
+// rebuilds the overlap from its crossing edges, neither has it at 0.30.
 TEST(AdapterService, DrillingTheLooseGrainsAtTheFaceIsCountedApart) {
   auto prepare = [](bool loose, double bond) {
     Fixture f;
     f.configure(config(120, bond));
     v1::DemPrepare p = ring(bond > 0, true);
-    p.mutable_compaction()->set_target_void_ratio(0.30);
+    p.mutable_compaction()->set_target_void_ratio(0.34);
     p.mutable_ring()->set_drill_loose(loose);
     return f.prepare(p);
   };

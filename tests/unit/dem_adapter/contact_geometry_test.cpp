@@ -186,6 +186,98 @@ TEST(ContactGeometry, RandomConvexPairsMatchLineSampling) {
   EXPECT_GT(with_chord, 60);
 }
 
+bool same_contact(const ContactGeometry& x, const ContactGeometry& y) {
+  return x.touching == y.touching && x.fallback == y.fallback && x.normal.x == y.normal.x &&
+         x.normal.y == y.normal.y && x.point.x == y.point.x && x.point.y == y.point.y && x.overlap == y.overlap &&
+         x.area == y.area && x.chord == y.chord;
+}
+
+PolygonPairHints hints_of(const Poly& a, const Poly& b) {
+  double r2 = 0;
+  for (Vec2 v : a) r2 = std::max(r2, dot(v - mean(a), v - mean(a)));
+  return {std::sqrt(r2), polygon_extent2(a), polygon_extent2(b)};
+}
+
+// Whatever crossing edges a caller passes in, the contact is the one found
+// without them, to the bit: edges that are not this overlap's crossing edges
+// must be refused. Every combination of edges is tried on random pairs, and
+// the edges that come back are this overlap's.
+TEST(ContactGeometry, AnyCrossingEdgesGiveTheContactFoundWithout) {
+  std::mt19937_64 rng(771);
+  std::uniform_real_distribution<double> u(0, 1);
+  ClipScratch scratch;
+  int two_crossing = 0;
+  int trials = 0, refused = 0, apart = 0;
+  for (int trial = 0; trial < 150; ++trial, ++trials) {
+    const double size = 1e-3;
+    const Poly a = random_convex(rng, {0, 0}, size);
+    const double phi = 2 * kPi * u(rng), dist = size * (0.8 + 0.8 * u(rng));
+    const Poly b = random_convex(rng, {dist * std::cos(phi), dist * std::sin(phi)}, size);
+    const PolygonPairHints h = hints_of(a, b);
+    CrossingEdges found;
+    const ContactGeometry fresh = polygon_polygon(a, mean(a), b, mean(b), scratch, h, found);
+    if (found.known()) ++two_crossing;
+    if (!found.known() && fresh.touching && !fresh.fallback) ++refused;
+    if (!fresh.touching) ++apart;
+    const int na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
+    for (int i1 = 0; i1 < na; ++i1)
+      for (int j1 = 0; j1 < nb; ++j1)
+        for (int i2 = 0; i2 < na; ++i2)
+          for (int j2 = 0; j2 < nb; ++j2) {
+            CrossingEdges e{static_cast<std::uint8_t>(i1), static_cast<std::uint8_t>(j1),
+                            static_cast<std::uint8_t>(i2), static_cast<std::uint8_t>(j2)};
+            const ContactGeometry g = polygon_polygon(a, mean(a), b, mean(b), scratch, h, e);
+            ASSERT_TRUE(same_contact(g, fresh))
+                << "trial " << trial << ": edges " << i1 << " " << j1 << " " << i2 << " " << j2;
+            ASSERT_EQ(e.known(), found.known());
+            if (found.known()) {
+              ASSERT_EQ(e.a_enter, found.a_enter);
+              ASSERT_EQ(e.b_enter, found.b_enter);
+              ASSERT_EQ(e.a_leave, found.a_leave);
+              ASSERT_EQ(e.b_leave, found.b_leave);
+            }
+          }
+  }
+  std::cout << "[ measured ] " << two_crossing << " of " << trials << " pairs with two crossings, " << refused << " refused, " << apart << " apart\n";
+  EXPECT_GT(two_crossing, 50);
+}
+
+// A grain sliding and turning over another in shallow contact keeps its
+// crossing edges for most steps; carried over, they give the contact found
+// without them at every step.
+TEST(ContactGeometry, CarriedCrossingEdgesFollowASlidingContact) {
+  std::vector<Vec2> oct;
+  const double r = 1.2e-3;
+  for (int k = 0; k < 8; ++k) oct.push_back({r * std::cos(kPi / 8 * (2 * k + 1)), r * std::sin(kPi / 8 * (2 * k + 1))});
+  const double apothem = r * std::cos(kPi / 8);
+  ClipScratch scratch;
+  CrossingEdges carried;
+  int steps = 0, reused = 0, touching = 0;
+  for (int step = 0; step < 4000; ++step) {
+    // B circles A at a separation a little below two apothems, turning.
+    const double phi = 2 * kPi * step / 4000.0, turn = 3 * phi;
+    const double dist = 2 * apothem * (0.995 + 0.004 * std::sin(7 * phi));
+    const Vec2 cb{dist * std::cos(phi), dist * std::sin(phi)};
+    Poly b;
+    for (Vec2 v : oct) b.push_back(cb + rotate(v, std::cos(turn), std::sin(turn)));
+    const PolygonPairHints h = hints_of(oct, b);
+    const CrossingEdges before = carried;
+    const ContactGeometry g = polygon_polygon(oct, {0, 0}, b, cb, scratch, h, carried);
+    CrossingEdges none;
+    const ContactGeometry fresh = polygon_polygon(oct, {0, 0}, b, cb, scratch, h, none);
+    ASSERT_TRUE(same_contact(g, fresh)) << "step " << step;
+    ++steps;
+    touching += g.touching ? 1 : 0;
+    if (before.known() && carried.known() && before.a_enter == carried.a_enter && before.b_enter == carried.b_enter &&
+        before.a_leave == carried.a_leave && before.b_leave == carried.b_leave)
+      ++reused;
+  }
+  std::cout << "[ measured ] " << touching << " of " << steps << " steps touching, crossing edges kept over " << reused
+            << "\n";
+  EXPECT_EQ(touching, steps);
+  EXPECT_GT(reused, steps * 3 / 4);
+}
+
 TEST(ContactGeometry, FlatFacesGiveChordAndDepth) {
   // Squares side by side, B shifted up so that no edges are collinear. The
   // boundaries cross at (0.99, 1) mm (B's left edge, A's top) and at

@@ -20,6 +20,10 @@
 // marked `fallback`: normal along the line of centres, overlap = area /
 // (width of the overlap polygon across that normal), point = centroid of the
 // overlap polygon.
+// In the two-crossing case the contact is computed from the overlap
+// polygon as its crossing edges give it (`CrossingEdges`): the two crossing
+// points, found on A's edges, and the vertices between them. A caller that
+// keeps those edges from the last step skips the clipping while they hold.
 //
 // Discs are analytic. Disc-disc: overlap = r_A + r_B - distance, normal along
 // the line of centres. Disc-polygon and disc-half-plane: overlap = r minus the
@@ -33,6 +37,7 @@
 // the penetration segment (between the two surfaces along the normal).
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -82,6 +87,28 @@ struct PolygonPairHints {
 };
 ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb,
                                 ClipScratch& scratch, const PolygonPairHints& hints);
+
+// The edges at the two crossings of a two-crossing overlap (A's edge k runs
+// from its vertex k to k + 1, B's likewise): A's boundary enters B where A's
+// edge `a_enter` crosses B's edge `b_enter`, and leaves it where `a_leave`
+// crosses `b_leave`. From one step to the next they rarely change, and when
+// they are known the overlap polygon follows from them and the few vertices
+// between the crossings, after a test that they still are the crossing
+// edges (exact up to roundoff; see contact.cpp), instead of from clipping.
+// A two-crossing contact is computed from its crossing edges whether they
+// were known or found by clipping (the clipped polygon serves only when the
+// test refuses the edges the clipping found, in overlaps that are a sizeable
+// part of a grain), so it does not depend on whether they were known.
+struct CrossingEdges {
+  static constexpr std::uint8_t kNone = 255;
+  static constexpr int kMaxVertices = 254;  // larger polygons are always clipped
+  std::uint8_t a_enter = kNone, b_enter = kNone, a_leave = kNone, b_leave = kNone;
+  bool known() const { return a_enter != kNone; }
+};
+// `edges` is read (if known) and set to the edges of this contact (unknown
+// when it has not two crossings, or there is no overlap).
+ContactGeometry polygon_polygon(std::span<const Vec2> a, Vec2 ca, std::span<const Vec2> b, Vec2 cb,
+                                ClipScratch& scratch, const PolygonPairHints& hints, CrossingEdges& edges);
 
 // Square of the larger side of the polygon's axis-aligned bounding box (m^2):
 // the scale of the clipping's roundoff thresholds.
