@@ -140,6 +140,13 @@ struct World::Impl {
   bool same_candidates = false;
   bool reused_candidates = false;  // this step's candidates are the last step's
   std::vector<Result> results;
+  // Per thread, its share's tally of the pair forces and where its share of
+  // the new contact list begins, each on its own cache lines.
+  struct alignas(64) Tally {
+    std::size_t existing = 0, broke = 0, offset = 0;
+    bool same = true;
+  };
+  std::vector<Tally> tallies;
   // Which candidates act on each grain, for gathering the forces grain by
   // grain (in parallel) in the order of the candidate list: grain i is the
   // second of the candidates by_b[b_start[i] .. b_start[i+1]) (ascending) and
@@ -660,68 +667,103 @@ struct World::Impl {
     t_c[i] = tq;
   }
 
-  // In candidate order: the new contact list and history, and the events.
-  void collect_contacts() {
-    contacts.clear();
-    std::vector<History>& next = hist_next;
-    next.clear();
-    next.reserve(cand.size());
-    next_prev.resize(cand.size());
+  // In candidate order, after the pair forces: where each thread's share of
+  // the new contact list and history begins, their sizes, and the events.
+  void begin_collect() {
+    std::size_t total = 0, broke = 0;
     bool same = true;
+    for (Tally& t : tallies) {
+      t.offset = total;
+      total += t.existing;
+      broke += t.broke;
+      same &= t.same;
+    }
+    contacts.resize(total);
+    hist_next.resize(total);
+    next_prev.resize(cand.size());
+    same_candidates = same;
+    if (broke == 0) return;
     for (std::size_t k = 0; k < cand.size(); ++k) {
       const Result& r = results[k];
-      if (r.broke) {
-        const std::size_t a = cand[k].first, b = cand[k].second;
-        events.push_back({cycle, id[a], id[b], r.rec.point, r.type});
-        (r.type == BreakType::tensile ? broken_tensile : broken_shear)++;
-      }
-      if (cand_pair[k] < 0) same &= r.exists && r.hist.bonded;
+      if (!r.broke) continue;
+      events.push_back({cycle, id[cand[k].first], id[cand[k].second], r.rec.point, r.type});
+      (r.type == BreakType::tensile ? broken_tensile : broken_shear)++;
+    }
+  }
+
+  // One thread's share of the new contact list and history: candidates
+  // k0 .. k1, written from `offset` on.
+  void collect_range(std::size_t k0, std::size_t k1, std::size_t offset) {
+    for (std::size_t k = k0; k < k1; ++k) {
+      const Result& r = results[k];
       if (!r.exists) {
         next_prev[k] = -1;
         continue;
       }
-      next_prev[k] = static_cast<std::int64_t>(next.size());
-      contacts.push_back(r.rec);
-      next.push_back(r.hist);
+      next_prev[k] = static_cast<std::int64_t>(offset);
+      contacts[offset] = r.rec;
+      hist_next[offset] = r.hist;
+      ++offset;
     }
-    same_candidates = same;
-    hist.swap(next);
   }
 
-  // One cycle's forces and motion, in one parallel region: the pair forces,
-  // then the forces gathered per grain (while one thread builds the contact
-  // list), the walls (one thread), and the integration per grain. Every sum
-  // runs in the same order for any number of threads.
+  // One cycle's forces and motion, in one parallel region. Each thread owns
+  // an equal share of the candidates and the grains that come first in them,
+  // for every pass: the pair forces, its share of the new contact list, the
+  // forces gathered on its grains and their motion (with walls, the wall
+  // contacts on one thread in between). What a thread writes in one step is
+  // then mostly what it reads in the next, and little has to move between the
+  // cores' caches, provided the grains are numbered along space (as
+  // dem_bench --spatial-order numbers them); in placement order the pairs of
+  // a share reach grains everywhere. Every sum runs in the same order for any
+  // number of threads.
   void forces_and_motion(double dt) {
     build_candidates();
     build_force_index();
     results.resize(cand.size());
-    const std::int64_t nc = static_cast<std::int64_t>(cand.size());
-    const std::int64_t n = static_cast<std::int64_t>(x.size());
-    const int threads = params.threads;
-#pragma omp parallel num_threads(threads) if (threads > 1 && static_cast<std::size_t>(nc) > params.parallel_min_pairs)
+    const std::size_t nc = cand.size(), n = x.size();
+    const int team = params.threads > 1 && nc > params.parallel_min_pairs ? params.threads : 1;
+    tallies.resize(static_cast<std::size_t>(team));
+#pragma omp parallel num_threads(team) if (team > 1)
     {
-      ClipScratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())].s;
-#pragma omp for schedule(static)
-      for (std::int64_t k = 0; k < nc; ++k) pair_force(static_cast<std::size_t>(k), dt, s);
-#pragma omp single nowait
-      collect_contacts();
+      const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+      const auto grain_at = [&](std::size_t share) -> std::size_t {
+        if (share == 0) return 0;
+        if (share == nt) return n;
+        if (nc == 0) return n * share / nt;
+        return cand[nc * share / nt].first;
+      };
+      const std::size_t k0 = nc * t / nt, k1 = nc * (t + 1) / nt, g0 = grain_at(t), g1 = grain_at(t + 1);
+      ClipScratch& s = scratch[t].s;
+      Tally mine;
+      for (std::size_t k = k0; k < k1; ++k) {
+        pair_force(k, dt, s);
+        const Result& r = results[k];
+        mine.existing += r.exists ? 1 : 0;
+        mine.broke += r.broke ? 1 : 0;
+        if (cand_pair[k] < 0) mine.same &= r.exists && r.hist.bonded;
+      }
+      tallies[t] = mine;
+#pragma omp barrier
+#pragma omp single
+      begin_collect();
+      collect_range(k0, k1, tallies[t].offset);
       if (walls.empty()) {
         // No wall forces to wait for: gather and move each grain in one pass.
-#pragma omp for schedule(dynamic, 128)
-        for (std::int64_t i = 0; i < n; ++i) {
-          gather_forces(static_cast<std::size_t>(i));
-          integrate_one(static_cast<std::size_t>(i), dt);
+        for (std::size_t i = g0; i < g1; ++i) {
+          gather_forces(i);
+          integrate_one(i, dt);
         }
       } else {
-#pragma omp for schedule(dynamic, 128)
-        for (std::int64_t i = 0; i < n; ++i) gather_forces(static_cast<std::size_t>(i));
+        for (std::size_t i = g0; i < g1; ++i) gather_forces(i);
+#pragma omp barrier
 #pragma omp single
         wall_contacts(dt);
-#pragma omp for schedule(static)
-        for (std::int64_t i = 0; i < n; ++i) integrate_one(static_cast<std::size_t>(i), dt);
+        for (std::size_t i = g0; i < g1; ++i) integrate_one(i, dt);
       }
     }
+    hist.swap(hist_next);
     if (walls.empty()) wall_contacts(dt);  // clears the wall records
   }
 
