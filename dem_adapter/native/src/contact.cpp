@@ -287,15 +287,18 @@ bool inside_cut(const Vec2* poly, int n, int jf, int jl, Vec2 pf, Vec2 pl, Vec2 
          left_of(poly[next_of(j1, n)], poly[jm]);
 }
 
-// Where edge k of p (from p[k] to its next vertex) crosses the edge line of q
-// from q0 along eq, going in (`entering`: p[k] outside, the next vertex
-// inside) or out, and the edge of q from q0 to q0 + eq crosses p's edge line
-// the other way: then the two edges properly cross (strict signs). The point
-// is found on p's edge, as a clipping step finds it.
-bool edges_cross(const Vec2* p, int np, int k, Vec2 q0, Vec2 eq, bool entering, Vec2& at) {
-  const Vec2 p0 = p[k], ep = p[next_of(k, np)] - p0;
-  const double s0 = cross(eq, p0 - q0), s1 = cross(eq, p0 + ep - q0);
-  const double u0 = cross(ep, q0 - p0), u1 = cross(ep, q0 + eq - p0);
+// Where edge k of p (from p[k] to its next vertex) crosses the edge of q from
+// q0 to q1, going in (`entering`: p[k] outside q's edge line, the next vertex
+// inside) or out, and q's edge crosses p's edge line the other way: then the
+// two edges properly cross (strict signs). Every sign is of a vertex itself
+// against an edge line, the expression inside_cut and the next or previous
+// edge use for the same vertex, so that two neighbouring edges can never both
+// pass for one crossing. The point is found on p's edge, as a clipping step
+// finds it.
+bool edges_cross(const Vec2* p, int np, int k, Vec2 q0, Vec2 q1, bool entering, Vec2& at) {
+  const Vec2 p0 = p[k], p1 = p[next_of(k, np)], ep = p1 - p0, eq = q1 - q0;
+  const double s0 = cross(eq, p0 - q0), s1 = cross(eq, p1 - q0);
+  const double u0 = cross(ep, q0 - p0), u1 = cross(ep, q1 - p0);
   if (entering ? !(s0 < 0 && s1 > 0 && u0 > 0 && u1 < 0) : !(s0 > 0 && s1 < 0 && u0 < 0 && u1 > 0)) return false;
   at = p0 + (s0 / (s0 - s1)) * ep;
   return true;
@@ -316,8 +319,8 @@ bool from_crossings(const Vec2* a, int na, const Vec2* b, int nb, const Crossing
   const int i1 = e.a_enter, j1 = e.b_enter, i2 = e.a_leave, j2 = e.b_leave;
   if (i1 >= na || i2 >= na || j1 >= nb || j2 >= nb) return false;
   Vec2 p_in, p_out;
-  if (!edges_cross(a, na, i1, b[j1], b[next_of(j1, nb)] - b[j1], true, p_in)) return false;
-  if (!edges_cross(a, na, i2, b[j2], b[next_of(j2, nb)] - b[j2], false, p_out)) return false;
+  if (!edges_cross(a, na, i1, b[j1], b[next_of(j1, nb)], true, p_in)) return false;
+  if (!edges_cross(a, na, i2, b[j2], b[next_of(j2, nb)], false, p_out)) return false;
   // The shoelace about p_in: its own two terms vanish.
   double a2 = 0;
   Vec2 last{0, 0};

@@ -669,10 +669,11 @@ struct World::Impl {
 
   // In candidate order, after the pair forces: where each thread's share of
   // the new contact list and history begins, their sizes, and the events.
-  void begin_collect() {
+  void begin_collect(std::size_t shares) {
     std::size_t total = 0, broke = 0;
     bool same = true;
-    for (Tally& t : tallies) {
+    for (std::size_t k = 0; k < shares; ++k) {
+      Tally& t = tallies[k];
       t.offset = total;
       total += t.existing;
       broke += t.broke;
@@ -747,7 +748,7 @@ struct World::Impl {
       tallies[t] = mine;
 #pragma omp barrier
 #pragma omp single
-      begin_collect();
+      begin_collect(nt);  // (the team may be smaller than asked for)
       collect_range(k0, k1, tallies[t].offset);
       if (walls.empty()) {
         // No wall forces to wait for: gather and move each grain in one pass.
