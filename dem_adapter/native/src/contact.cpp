@@ -119,6 +119,29 @@ double extent2(std::span<const Vec2> a) {
   return s * s;
 }
 
+// The contact of a two-crossing overlap of `area` (m^2) whose subject's
+// boundary enters the clipper at p_ba and leaves it at p_ab; false (g
+// untouched) when the chord is too short to give a normal.
+bool chord_contact(Vec2 p_ba, Vec2 p_ab, double area, double scale2, bool first_is_subject, ContactGeometry& g) {
+  // The subject's chain runs counter-clockwise from p_ba to p_ab and lies on
+  // the far (clipper's) side of the chord, so perp_cw(p_ab - p_ba) points from
+  // the subject into the clipper.
+  const Vec2 c = p_ab - p_ba;
+  const double len = norm(c);
+  if (!(len * len > 1e-20 * scale2)) return false;
+  Vec2 nrm{c.y / len, -c.x / len};
+  if (!first_is_subject) nrm = -nrm;
+  g.touching = true;
+  g.area = area;
+  g.normal = nrm;
+  g.chord = len;
+  g.chord_start = first_is_subject ? p_ba : p_ab;
+  g.chord_end = first_is_subject ? p_ab : p_ba;
+  g.point = 0.5 * (p_ab + p_ba);
+  g.overlap = area / len;
+  return true;
+}
+
 // From the overlap polygon `v` (tags < n_first belong to the first body's
 // boundary) to the contact: chord, normal, point and overlap. `fallback_normal`
 // is used when the boundaries do not cross exactly twice.
@@ -143,25 +166,7 @@ ContactGeometry finish(const Vertex* v, std::size_t n, int n_first, double scale
     }
   }
   g.area = area;
-  if (n_ab == 1 && n_ba == 1) {
-    // The subject's chain runs counter-clockwise from p_ba to p_ab and lies on
-    // the far (clipper's) side of the chord, so perp_cw(p_ab - p_ba) points from
-    // the subject into the clipper.
-    Vec2 c = p_ab - p_ba;
-    const double len = norm(c);
-    if (len * len > 1e-20 * scale2) {
-      Vec2 nrm{c.y / len, -c.x / len};
-      if (!first_is_subject) nrm = -nrm;
-      g.touching = true;
-      g.normal = nrm;
-      g.chord = len;
-      g.chord_start = first_is_subject ? p_ba : p_ab;
-      g.chord_end = first_is_subject ? p_ab : p_ba;
-      g.point = 0.5 * (p_ab + p_ba);
-      g.overlap = area / len;
-      return g;
-    }
-  }
+  if (n_ab == 1 && n_ba == 1 && chord_contact(p_ba, p_ab, area, scale2, first_is_subject, g)) return g;
   // Fallback: normal given, overlap = area / width across it.
   const Vec2 t = perp(fallback_normal);
   double lo = std::numeric_limits<double>::max(), hi = -lo;
@@ -346,18 +351,9 @@ bool from_crossings(const Vec2* a, int na, const Vec2* b, int nb, const Crossing
     g = {};
     return true;
   }
-  const Vec2 c = p_out - p_in;
-  const double len = norm(c);
-  if (!(len * len > 1e-20 * scale2)) return false;
-  g = {};
-  g.touching = true;
-  g.area = area;
-  g.normal = {c.y / len, -c.x / len};
-  g.chord = len;
-  g.chord_start = p_in;
-  g.chord_end = p_out;
-  g.point = 0.5 * (p_out + p_in);
-  g.overlap = area / len;
+  ContactGeometry chord;
+  if (!chord_contact(p_in, p_out, area, scale2, true, chord)) return false;
+  g = chord;
   return true;
 }
 
