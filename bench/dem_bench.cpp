@@ -91,10 +91,12 @@ struct NativeParams {
   double ring_stress = 50e3;          // Pa, the test load
   std::uint64_t reload_every = 500;   // cycles between boundary re-detections (the backend's)
   double time_step_safety = 0.2;
-  // Number the grains row by row of 6 mm cells instead of in placement
-  // order (largest first, anywhere in the disc): a different specimen, to
-  // measure what memory locality is worth (docs/benchmarks.md).
-  bool spatial_order = false;
+  // Number the grains in the order they were placed (largest first,
+  // anywhere in the disc), as every specimen was numbered before
+  // 2026-12-13, instead of along space (dem::add_grains). The same
+  // trajectory to the bit (the rank keys are the placement order either
+  // way), so the two differ only in where each grain's data lies in memory.
+  bool placement_order = false;
 };
 
 // Table 2 of the study.
@@ -113,6 +115,7 @@ struct NativeSpecimen {
   dem::RingBoundary ring;
   double dt = 0;  // s
   nlohmann::ordered_json report;
+  std::vector<std::uint32_t> placed;  // ids in placement order (the drilled ones among them)
 };
 
 NativeSpecimen prepare_native(const NativeParams& np) {
@@ -122,15 +125,12 @@ NativeSpecimen prepare_native(const NativeParams& np) {
   pp.count = np.grains;
   pp.seed = np.seed;
   dem::Placement placement = dem::place_in_disc(pp, {0, 0});
-  if (np.spatial_order) {
-    const double cell = 6e-3;  // m
-    const auto key = [&](const dem::PlacedGrain& g) {
-      return std::pair{std::floor(g.pose.y / cell), std::floor(g.pose.x / cell)};
-    };
-    std::stable_sort(placement.grains.begin(), placement.grains.end(),
-                     [&](const dem::PlacedGrain& a, const dem::PlacedGrain& b) { return key(a) < key(b); });
+  std::vector<std::uint32_t> placed;
+  if (np.placement_order) {
+    for (const auto& g : placement.grains) placed.push_back(w.add_grain(g.shape, g.pose));
+  } else {
+    placed = dem::add_grains(w, placement);
   }
-  dem::add_grains(w, placement);
   const double mean_diameter = 0.5 * (pp.sizes.diameter_min + pp.sizes.diameter_max);
   dem::RingBoundary ring({0, 0}, mean_diameter);
   dem::CompactionParams cp;
@@ -158,10 +158,10 @@ NativeSpecimen prepare_native(const NativeParams& np) {
   j["radius_m"] = r.radius;
   j["bonds"] = bonds;
   j["bond_model"] = dem::to_string(np.bond_model);
-  j["spatial_order"] = np.spatial_order;
+  j["placement_order"] = np.placement_order;
   j["drilled"] = drilled;
   j["bonds_after_drilling"] = bonds_drilled;
-  return {std::move(w), ring, dt, std::move(j)};
+  return {std::move(w), ring, dt, std::move(j), std::move(placed)};
 }
 
 // Finds the boundary grains again and loads them, as the native backend does
@@ -214,8 +214,11 @@ nlohmann::ordered_json run_native(NativeSpecimen& s, const NativeParams& np) {
   const double steps = static_cast<double>(w.size()) * static_cast<double>(np.cycles);
   // Checksums of the final state, to compare two builds: equal bit for bit
   // (as printed with 17 digits) when the stepping is the same.
+  // Summed in placement order, so that the numbering does not show.
   double sum_xy = 0, sum_angle = 0;
-  for (std::size_t i = 0; i < w.size(); ++i) {
+  for (const std::uint32_t gid : s.placed) {
+    if (!w.contains(gid)) continue;
+    const std::size_t i = w.index_of(gid);
     sum_xy += w.x()[i] + w.y()[i];
     sum_angle += w.angle()[i];
   }
@@ -440,8 +443,9 @@ int main(int argc, char** argv) {
           std::map<std::string, dem::BondModel>{{"contact", dem::BondModel::contact}, {"beam", dem::BondModel::beam}}));
   app.add_flag("--no-peer", no_peer, "skip LIGGGHTS");
   app.add_flag("--peer-only", peer_only, "skip the native DEM (and its preparation)");
-  app.add_flag("--spatial-order", np.spatial_order,
-               "number the grains row by row of 6 mm cells (a different specimen; memory locality)");
+  app.add_flag("--placement-order", np.placement_order,
+               "number the grains in placement order instead of along space (the same trajectory; memory "
+               "locality)");
   app.add_option("--scaling", scaling_rounds,
                  "after the timed loop, time 1 and --threads threads in turn on the same run, this many rounds "
                  "of --cycles / (2 rounds) cycles each")

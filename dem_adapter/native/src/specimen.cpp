@@ -224,9 +224,26 @@ Placement place_in_rectangle(const PlacementParams& p, double aspect, Vec2 lower
 }
 
 std::vector<std::uint32_t> add_grains(World& world, const Placement& placement) {
-  std::vector<std::uint32_t> ids;
-  ids.reserve(placement.grains.size());
-  for (const auto& g : placement.grains) ids.push_back(world.add_grain(g.shape, g.pose));
+  const auto& grains = placement.grains;
+  // Numbered along space: row by row (up y) of square blocks two largest
+  // diameters wide, each row along x, in placement order within a block.
+  // Neighbours then have near indices, and a range of indices is a band of
+  // the specimen, so the World's threads each keep to their own share of
+  // memory. Each grain's rank key is its place in the placement, so the
+  // stepping is the same, to the bit, as with the grains numbered in
+  // placement order (World's header, "Determinism").
+  double block = 0;
+  for (const auto& g : grains) block = std::max(block, 4 * g.shape.bounding_radius());
+  std::vector<std::pair<double, double>> key(grains.size());
+  for (std::size_t k = 0; k < grains.size(); ++k)
+    key[k] = {std::floor(grains[k].pose.y / block), std::floor(grains[k].pose.x / block)};
+  std::vector<std::size_t> order(grains.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  // Keys after those of the grains already there (their ids, by default).
+  const std::uint64_t base = world.size() == 0 ? 0 : std::uint64_t{world.ids().back()} + 1;
+  std::vector<std::uint32_t> ids(grains.size());
+  for (std::size_t k : order) ids[k] = world.add_grain(grains[k].shape, grains[k].pose, {}, 0, base + k);
   return ids;
 }
 

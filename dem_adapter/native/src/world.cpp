@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -64,6 +65,16 @@ bool pair_less(std::uint32_t a0, std::uint32_t b0, std::uint32_t a1, std::uint32
   return a0 < a1 || (a0 == a1 && b0 < b1);
 }
 
+// The same contact seen from its other grain, so that a record names its
+// grains in ascending id whatever order the arithmetic took them in: the
+// normal and branch turn round, and the force on the new b (minus the old)
+// has the same components along the turned normal and its perpendicular.
+void flip(Contact& c) {
+  std::swap(c.a, c.b);
+  c.normal = -c.normal;
+  c.branch = -c.branch;
+}
+
 // The outcome of one candidate pair in one step.
 struct Result {
   bool exists = false;
@@ -90,6 +101,13 @@ struct World::Impl {
   std::vector<double> rot_c, rot_s;
   std::vector<double> fx_ext, fy_ext, t_ext, fx_c, fy_c, t_c;
   std::vector<char> driven;
+  // The order in which the arithmetic visits the grains (World's header,
+  // "Determinism"): grain i's place is rank[i], ascending (order_key, id);
+  // by_rank lists the grains in that order. Stale after add_grain or remove
+  // (rank_dirty) until the next use.
+  std::vector<std::uint64_t> order_key;
+  mutable std::vector<std::uint32_t> rank, by_rank;
+  mutable bool rank_dirty = false;
   std::vector<Shape> shapes;
   std::vector<std::size_t> vert_offset;  // into wv, per grain
   std::vector<Vec2> wv;                  // world vertices
@@ -148,11 +166,12 @@ struct World::Impl {
   };
   std::vector<Tally> tallies;
   // Which candidates act on each grain, for gathering the forces grain by
-  // grain (in parallel) in the order of the candidate list: grain i is the
-  // second of the candidates by_b[b_start[i] .. b_start[i+1]) (ascending) and
-  // the first of the candidates a_start[i] .. a_start[i+1]. Rebuilt when the
-  // candidate list changes (cand_of_index is the list it was built for).
-  std::vector<std::uint32_t> b_start, by_b, a_start;
+  // grain (in parallel): the candidates of grain i are
+  // of_grain[grain_start[i] .. grain_start[i+1]), ordered by the other
+  // grain's rank. Rebuilt when the candidate list changes (cand_of_index is
+  // the list it was built for).
+  std::vector<std::uint32_t> grain_start, of_grain;
+  mutable bool force_index_stale = true;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> cand_of_index;
   // One clipping scratch per thread, each on its own cache lines.
   struct alignas(64) Scratch {
@@ -175,6 +194,35 @@ struct World::Impl {
     const auto it = std::lower_bound(id.begin(), id.end(), gid);
     if (it == id.end() || *it != gid) throw std::out_of_range("dem: no grain with id " + std::to_string(gid));
     return static_cast<std::size_t>(it - id.begin());
+  }
+
+  void update_ranks() const {
+    if (!rank_dirty) return;
+    const std::size_t n = id.size();
+    by_rank.resize(n);
+    for (std::size_t i = 0; i < n; ++i) by_rank[i] = static_cast<std::uint32_t>(i);
+    std::sort(by_rank.begin(), by_rank.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return order_key[a] < order_key[b] || (order_key[a] == order_key[b] && id[a] < id[b]);
+    });
+    rank.resize(n);
+    for (std::size_t r = 0; r < n; ++r) rank[by_rank[r]] = static_cast<std::uint32_t>(r);
+    rank_dirty = false;
+    force_index_stale = true;  // the gathering order follows the ranks
+  }
+
+  // The contact list in the rank order of its pairs (lower rank, then the
+  // other), for the sums over it that a user sees: the same for any numbering.
+  std::vector<std::uint32_t> contacts_by_rank() const {
+    update_ranks();
+    std::vector<std::array<std::uint32_t, 3>> key(contacts.size());
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      const std::uint32_t ra = rank[index_of(contacts[k].a)], rb = rank[index_of(contacts[k].b)];
+      key[k] = {std::min(ra, rb), std::max(ra, rb), static_cast<std::uint32_t>(k)};
+    }
+    std::sort(key.begin(), key.end());
+    std::vector<std::uint32_t> order(key.size());
+    for (std::size_t k = 0; k < key.size(); ++k) order[k] = key[k][2];
+    return order;
   }
 
   std::span<const Vec2> verts(std::size_t i) const {
@@ -249,6 +297,7 @@ struct World::Impl {
 
   void build_neighbours() {
     const std::size_t n = x.size();
+    update_ranks();
     pairs.clear();
     x_build = x;
     y_build = y;
@@ -311,8 +360,13 @@ struct World::Impl {
             const std::size_t j = cell_items[q];
             if (j <= i) continue;
             const double dx = x[j] - x[i], dy = y[j] - y[i], r = bound[i] + bound[j] + skin;
-            if (dx * dx + dy * dy < r * r)
-              pairs.emplace_back(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j));
+            if (dx * dx + dy * dy < r * r) {
+              // Each pair as (lower rank, higher rank): the same arithmetic
+              // for any numbering of the grains.
+              const auto lo = static_cast<std::uint32_t>(rank[i] < rank[j] ? i : j);
+              const auto hi = static_cast<std::uint32_t>(rank[i] < rank[j] ? j : i);
+              pairs.emplace_back(lo, hi);
+            }
           }
         }
     }
@@ -533,8 +587,8 @@ struct World::Impl {
     if (!still_bonded && !g.touching) {
       // A bond that broke apart leaves no contact behind.
       res.exists = false;
-      res.rec.a = id[a];
-      res.rec.b = id[b];
+      res.rec.a = std::min(id[a], id[b]);
+      res.rec.b = std::max(id[a], id[b]);
       res.rec.point = p;
       return;
     }
@@ -578,6 +632,7 @@ struct World::Impl {
     c.bonded = still_bonded;
     c.sliding = sliding;
     c.fallback = g.fallback;
+    if (c.a > c.b) flip(c);
   }
 
   // Candidates: the neighbour pairs plus every bonded pair (a bond is
@@ -626,41 +681,54 @@ struct World::Impl {
 
   void build_force_index() {
     const std::size_t n = x.size();
-    if (a_start.size() == n + 1 && (reused_candidates || cand == cand_of_index)) return;
+    if (!force_index_stale && grain_start.size() == n + 1 && (reused_candidates || cand == cand_of_index)) return;
     cand_of_index = cand;
-    b_start.assign(n + 1, 0);
-    a_start.assign(n + 1, 0);
+    force_index_stale = false;
+    grain_start.assign(n + 1, 0);
     for (const auto& c : cand) {
-      ++b_start[c.second + 1];
-      ++a_start[c.first + 1];
+      ++grain_start[c.first + 1];
+      ++grain_start[c.second + 1];
     }
+    for (std::size_t i = 0; i < n; ++i) grain_start[i + 1] += grain_start[i];
+    of_grain.resize(2 * cand.size());
+    std::vector<std::uint32_t> fill(grain_start.begin(), grain_start.end() - 1);
+    for (std::size_t k = 0; k < cand.size(); ++k) {
+      of_grain[fill[cand[k].first]++] = static_cast<std::uint32_t>(k);
+      of_grain[fill[cand[k].second]++] = static_cast<std::uint32_t>(k);
+    }
+    // A grain has a handful of candidates: insertion sort by the other's rank.
     for (std::size_t i = 0; i < n; ++i) {
-      b_start[i + 1] += b_start[i];
-      a_start[i + 1] += a_start[i];
+      const auto other_rank = [&](std::uint32_t k) {
+        return rank[cand[k].first == i ? cand[k].second : cand[k].first];
+      };
+      for (std::uint32_t q = grain_start[i] + 1; q < grain_start[i + 1]; ++q) {
+        const std::uint32_t k = of_grain[q];
+        const std::uint32_t rk = other_rank(k);
+        std::uint32_t p = q;
+        for (; p > grain_start[i] && other_rank(of_grain[p - 1]) > rk; --p) of_grain[p] = of_grain[p - 1];
+        of_grain[p] = k;
+      }
     }
-    by_b.resize(cand.size());
-    std::vector<std::uint32_t> fill(b_start.begin(), b_start.end() - 1);
-    for (std::size_t k = 0; k < cand.size(); ++k) by_b[fill[cand[k].second]++] = static_cast<std::uint32_t>(k);
   }
 
-  // The contact forces on grain i, summed in candidate order (as b before as
-  // a: its pairs as b have a smaller first grain), as a serial loop over the
-  // candidates would.
+  // The contact forces on grain i, summed in the order of the other grains'
+  // ranks: those before it (it is the second of their pairs), then those
+  // after it, as a serial loop over the pairs in rank order would.
   void gather_forces(std::size_t i) {
     double fx = 0, fy = 0, tq = 0;
-    for (std::uint32_t q = b_start[i]; q < b_start[i + 1]; ++q) {
-      const Result& r = results[by_b[q]];
-      if (!r.exists) continue;
-      fx += r.force.x;
-      fy += r.force.y;
-      tq += r.torque_b;
-    }
-    for (std::uint32_t k = a_start[i]; k < a_start[i + 1]; ++k) {
+    for (std::uint32_t q = grain_start[i]; q < grain_start[i + 1]; ++q) {
+      const std::uint32_t k = of_grain[q];
       const Result& r = results[k];
       if (!r.exists) continue;
-      fx -= r.force.x;
-      fy -= r.force.y;
-      tq += r.torque_a;
+      if (cand[k].second == i) {
+        fx += r.force.x;
+        fy += r.force.y;
+        tq += r.torque_b;
+      } else {
+        fx -= r.force.x;
+        fy -= r.force.y;
+        tq += r.torque_a;
+      }
     }
     fx_c[i] = fx;
     fy_c[i] = fy;
@@ -687,7 +755,7 @@ struct World::Impl {
     for (std::size_t k = 0; k < cand.size(); ++k) {
       const Result& r = results[k];
       if (!r.broke) continue;
-      events.push_back({cycle, id[cand[k].first], id[cand[k].second], r.rec.point, r.type});
+      events.push_back({cycle, r.rec.a, r.rec.b, r.rec.point, r.type});
       (r.type == BreakType::tensile ? broken_tensile : broken_shear)++;
     }
   }
@@ -714,9 +782,9 @@ struct World::Impl {
   // forces gathered on its grains and their motion (with walls, the wall
   // contacts on one thread in between). What a thread writes in one step is
   // then mostly what it reads in the next, and little has to move between the
-  // cores' caches, provided the grains are numbered along space (as
-  // dem_bench --spatial-order numbers them); in placement order the pairs of
-  // a share reach grains everywhere. Every sum runs in the same order for any
+  // cores' caches, provided the grains are numbered along space (as the
+  // specimen placement numbers them); numbered at random, the pairs of a
+  // share reach grains everywhere. Every sum runs in the same order for any
   // number of threads.
   void forces_and_motion(double dt) {
     build_candidates();
@@ -783,14 +851,15 @@ struct World::Impl {
       wall_f[w] = {};
       wall_nc[w] = 0;
       const double mu = wl.friction >= 0 ? wl.friction : m.friction;
-      for (std::size_t i = 0; i < x.size(); ++i) {
+      // In rank order: the wall's force is a sum over its grains.
+      for (const std::uint32_t gi : by_rank) {
+        const std::size_t i = gi;
         const Vec2 c{x[i], y[i]};
         if (dot(c - wl.point, wl.normal) >= bound[i]) continue;
         const ContactGeometry g = shapes[i].is_disc() ? halfplane_disc(wl.point, wl.normal, c, shapes[i].radius())
                                                        : halfplane_polygon(wl.point, wl.normal, verts(i), c, s);
         if (!g.touching) continue;
-        while (q < whist.size() && pair_less(whist[q].ia, whist[q].ib, static_cast<std::uint32_t>(w),
-                                             static_cast<std::uint32_t>(i)))
+        while (q < whist.size() && pair_less(whist[q].ia, rank[whist[q].ib], static_cast<std::uint32_t>(w), rank[i]))
           ++q;
         History h;
         if (q < whist.size() && whist[q].ia == w && whist[q].ib == i) h = whist[q];
@@ -881,6 +950,7 @@ struct World::Impl {
 
   void step(double dt) {
     if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("dem step: dt must be > 0");
+    update_ranks();
     if (needs_rebuild()) build_neighbours();
     forces_and_motion(dt);
     move_walls(dt);
@@ -934,6 +1004,7 @@ struct World::Impl {
         c.overlap = g.overlap;
         c.bonded = true;
         c.fallback = g.fallback;
+        if (c.a > c.b) flip(c);
       }
       nh.push_back(h);
       nc.push_back(c);
@@ -972,6 +1043,7 @@ struct World::Impl {
     erase(fy_c);
     erase(t_c);
     erase(driven);
+    erase(order_key);
     erase(shapes);
     const auto ri = static_cast<std::uint32_t>(r);
     auto fix = [ri](std::uint32_t& v) {
@@ -1000,6 +1072,7 @@ struct World::Impl {
     whist.resize(w);
     wcontacts.resize(w);
     dirty = true;
+    rank_dirty = true;
   }
 };
 
@@ -1022,7 +1095,8 @@ void World::set_material(const MaterialParams& material) {
   impl_->set_masses();
 }
 
-std::uint32_t World::add_grain(const Shape& shape, const Pose& pose, Vec2 velocity, double omega) {
+std::uint32_t World::add_grain(const Shape& shape, const Pose& pose, Vec2 velocity, double omega,
+                              std::optional<std::uint64_t> order) {
   Impl& m = *impl_;
   if (shape.area() <= 0) throw std::invalid_argument("dem add_grain: empty shape");
   if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.angle))
@@ -1046,6 +1120,8 @@ std::uint32_t World::add_grain(const Shape& shape, const Pose& pose, Vec2 veloci
   m.ext2.push_back(0.0);
   for (auto* v : {&m.fx_ext, &m.fy_ext, &m.t_ext, &m.fx_c, &m.fy_c, &m.t_c}) v->push_back(0.0);
   m.driven.push_back(0);
+  m.order_key.push_back(order.value_or(gid));
+  m.rank_dirty = true;
   m.vert_offset.push_back(m.wv.size());
   m.wv.resize(m.wv.size() + shape.vertices().size());
   m.shapes.push_back(shape);
@@ -1150,7 +1226,8 @@ std::span<const BondBreak> World::events() const { return impl_->events; }
 Stress World::stress(double area) const {
   if (!(area > 0)) throw std::invalid_argument("dem stress: area must be > 0");
   Stress s;
-  for (const auto& c : impl_->contacts) {
+  for (const std::uint32_t k : impl_->contacts_by_rank()) {
+    const Contact& c = impl_->contacts[k];
     const Vec2 f = c.normal_force * c.normal + c.shear_force * perp(c.normal);
     s.xx += f.x * c.branch.x;
     s.xy += f.x * c.branch.y;
@@ -1167,8 +1244,9 @@ Stress World::stress(double area) const {
 
 double World::kinetic_energy() const {
   const Impl& m = *impl_;
+  m.update_ranks();
   double e = 0;
-  for (std::size_t i = 0; i < m.x.size(); ++i)
+  for (const std::uint32_t i : m.by_rank)
     e += 0.5 * m.mass[i] * (m.vx[i] * m.vx[i] + m.vy[i] * m.vy[i]) + 0.5 * m.inertia[i] * m.omega[i] * m.omega[i];
   return e;
 }
@@ -1180,9 +1258,10 @@ double World::coordination_number() const {
 
 double World::unbalanced_force_ratio() const {
   const Impl& m = *impl_;
+  m.update_ranks();
   double res = 0;
   std::size_t n = 0;
-  for (std::size_t i = 0; i < m.x.size(); ++i) {
+  for (const std::uint32_t i : m.by_rank) {
     if (m.driven[i]) continue;
     res += std::hypot(m.fx_c[i] + m.fx_ext[i] + m.mass[i] * m.params.gravity.x,
                       m.fy_c[i] + m.fy_ext[i] + m.mass[i] * m.params.gravity.y);
@@ -1190,8 +1269,8 @@ double World::unbalanced_force_ratio() const {
   }
   double cf = 0;
   std::size_t nc = 0;
-  for (const auto& c : m.contacts) {
-    cf += std::hypot(c.normal_force, c.shear_force);
+  for (const std::uint32_t k : m.contacts_by_rank()) {
+    cf += std::hypot(m.contacts[k].normal_force, m.contacts[k].shear_force);
     ++nc;
   }
   for (const auto& c : m.wcontacts) {

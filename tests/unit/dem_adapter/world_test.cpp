@@ -8,6 +8,8 @@
 // the neighbour list rebuild rule and the parameter checks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <iostream>
@@ -37,7 +39,58 @@ Wall make_wall(Vec2 point, Vec2 normal, double length) {
 // top wall; bonded after 1000 steps, run on while bonds break. It exercises
 // every contact type, bonds, breaks and the threaded contact loop (over 512
 // candidate pairs).
-std::vector<unsigned char> run_assembly(int threads, int steps) {
+// The state of `w` as bytes, grain by grain in the order `natural` lists
+// their ids, the contacts and breaks by those grains' places in it: the
+// same for two worlds that differ only in how the grains are numbered.
+std::vector<unsigned char> in_natural_order(const World& w, const std::vector<std::uint32_t>& natural) {
+  std::vector<double> v;
+  for (const std::uint32_t gid : natural) {
+    if (!w.contains(gid)) continue;
+    const std::size_t i = w.index_of(gid);
+    for (auto a : {w.x(), w.y(), w.angle(), w.vx(), w.vy(), w.omega(), w.fx_contact(), w.fy_contact(),
+                   w.torque_contact()})
+      v.push_back(a[i]);
+  }
+  std::vector<std::uint32_t> place(natural.empty() ? 0 : *std::max_element(natural.begin(), natural.end()) + 1);
+  for (std::size_t k = 0; k < natural.size(); ++k) place[natural[k]] = static_cast<std::uint32_t>(k);
+  // A contact from its lower grain in the natural order: flipped if need be
+  // (normal and branch turn round, the force components stay).
+  std::vector<std::array<double, 8>> c;
+  for (const Contact& k : w.contacts()) {
+    const bool flip = place[k.a] > place[k.b];
+    const double sg = flip ? -1 : 1;
+    c.push_back({static_cast<double>(std::min(place[k.a], place[k.b])),
+                 static_cast<double>(std::max(place[k.a], place[k.b])), sg * k.normal.x, sg * k.normal.y,
+                 k.normal_force, k.shear_force, k.overlap, static_cast<double>(k.bonded)});
+  }
+  std::sort(c.begin(), c.end());
+  for (const auto& r : c) v.insert(v.end(), r.begin(), r.end());
+  std::vector<std::array<double, 6>> e;
+  for (const BondBreak& b : w.events())
+    e.push_back({static_cast<double>(b.cycle), static_cast<double>(std::min(place[b.a], place[b.b])),
+                 static_cast<double>(std::max(place[b.a], place[b.b])), b.point.x, b.point.y,
+                 static_cast<double>(b.type == BreakType::shear)});
+  std::sort(e.begin(), e.end());
+  for (const auto& r : e) v.insert(v.end(), r.begin(), r.end());
+  for (std::size_t k = 0; k < w.wall_count(); ++k) {
+    v.push_back(w.wall_stress(k));
+    v.push_back(w.wall(k).point.x);
+    v.push_back(w.wall(k).point.y);
+  }
+  v.push_back(w.kinetic_energy());
+  v.push_back(w.unbalanced_force_ratio());
+  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
+  return {b, b + v.size() * sizeof(double)};
+}
+
+// How run_assembly numbers the grains and returns the state.
+struct Numbering {
+  unsigned shuffle = 0;   // 0: in the loop's order; else in a random order of this seed,
+  bool keys = true;       // each with its place in the loop as its rank key (else the default, its id)
+  bool natural = false;   // the state in_natural_order (always when shuffled), else World's arrays
+};
+
+std::vector<unsigned char> run_assembly(int threads, int steps, Numbering numbering = {}) {
   WorldParams p;
   p.threads = threads;
   p.parallel_min_pairs = 0;  // small: the threads would otherwise not start
@@ -45,6 +98,13 @@ std::vector<unsigned char> run_assembly(int threads, int steps) {
   p.material.normal_viscous_damping = 0.05;
   p.material.shear_viscous_damping = 0.02;
   World w(p);
+  struct Grain {
+    Shape shape;
+    Pose pose;
+    Vec2 v;
+    double omega = 0;
+  };
+  std::vector<Grain> grains;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
   const int nx = 18, ny = 17;
@@ -55,18 +115,28 @@ std::vector<unsigned char> run_assembly(int threads, int steps) {
       const Vec2 vel{0.5 * (u(rng) - 0.5), 0.5 * (u(rng) - 0.5)};
       const int kind = (i * 7 + j * 3) % 5;
       if (kind <= 1) {
-        w.add_grain(Shape::regular_polygon(8, touch / std::cos(kPi / 8)), pose);
+        grains.push_back({Shape::regular_polygon(8, touch / std::cos(kPi / 8)), pose, {}, 0});
       } else if (kind == 2) {
         std::vector<Vec2> v;
         for (int k = 0; k < 5; ++k) {
           const double a = 2 * kPi * (k + 0.3 * (u(rng) - 0.5)) / 5;
           v.push_back({0.42 * pitch * std::cos(a), 0.42 * pitch * std::sin(a)});
         }
-        w.add_grain(Shape::polygon(v), {pose.x, pose.y, 2 * kPi * u(rng)}, vel, 10 * (u(rng) - 0.5));
+        const Pose turned{pose.x, pose.y, 2 * kPi * u(rng)};
+        grains.push_back({Shape::polygon(v), turned, vel, 10 * (u(rng) - 0.5)});
       } else {
-        w.add_grain(Shape::disc(touch), pose);
+        grains.push_back({Shape::disc(touch), pose, {}, 0});
       }
     }
+  std::vector<std::size_t> order(grains.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  if (numbering.shuffle != 0) std::shuffle(order.begin(), order.end(), std::mt19937_64(numbering.shuffle));
+  std::vector<std::uint32_t> natural(grains.size());
+  for (const std::size_t k : order) {
+    const Grain& g = grains[k];
+    natural[k] = numbering.shuffle != 0 && numbering.keys ? w.add_grain(g.shape, g.pose, g.v, g.omega, k)
+                                                          : w.add_grain(g.shape, g.pose, g.v, g.omega);
+  }
   const double width = nx * pitch;
   Wall floor = make_wall({0, 0}, {0, 1}, width);
   Wall left = make_wall({0, 0}, {1, 0}, ny * pitch);
@@ -82,8 +152,10 @@ std::vector<unsigned char> run_assembly(int threads, int steps) {
   const double dt = w.stable_time_step(0.2);
   for (int k = 0; k < steps; ++k) {
     if (k == 1000) w.bond_all_contacts({50, 50});
+    if (k == 1500) w.remove(natural[37]);  // a removal renumbers the grains after it
     w.step(dt);
   }
+  if (numbering.shuffle != 0 || numbering.natural) return in_natural_order(w, natural);
   std::vector<unsigned char> bytes;
   auto put = [&](std::span<const double> s) {
     const auto* b = reinterpret_cast<const unsigned char*>(s.data());
@@ -117,7 +189,11 @@ std::vector<unsigned char> run_assembly(int threads, int steps) {
 // A dense specimen: 200 octagons placed and compacted in a ring, bonded with
 // 50 N bonds, then loaded at three times the compaction stress. With
 // `alternate` the loaded steps switch between one and two threads every 250.
-std::vector<unsigned char> run_specimen(int threads, bool alternate = false) {
+// With `placement_order` the grains are numbered as placed (largest first)
+// instead of along space (add_grains); then, or with `natural_out`, the state
+// comes in placement order (in_natural_order).
+std::vector<unsigned char> run_specimen(int threads, bool alternate = false, bool placement_order = false,
+                                        bool natural_out = false) {
   WorldParams p;
   p.threads = threads;
   // About 440 candidate pairs, below the default 512 at which a step starts
@@ -127,7 +203,13 @@ std::vector<unsigned char> run_specimen(int threads, bool alternate = false) {
   PlacementParams pp;
   pp.count = 200;
   pp.seed = 11;
-  add_grains(w, place_in_disc(pp, {0, 0}));
+  const Placement placed = place_in_disc(pp, {0, 0});
+  std::vector<std::uint32_t> natural;
+  if (placement_order) {
+    for (const auto& g : placed.grains) natural.push_back(w.add_grain(g.shape, g.pose));
+  } else {
+    natural = add_grains(w, placed);
+  }
   RingBoundary boundary({0, 0}, 2.85e-3);
   CompactionParams c;
   c.friction = 0.3;
@@ -143,6 +225,7 @@ std::vector<unsigned char> run_specimen(int threads, bool alternate = false) {
   std::cout << "[ measured ] specimen: " << w.contacts().size() << " contacts, " << w.bonds_intact()
             << " bonds intact, " << w.events().size() << " broken\n";
   EXPECT_GT(w.events().size(), 5u);
+  if (placement_order || natural_out) return in_natural_order(w, natural);
   std::vector<unsigned char> bytes;
   for (auto s : {w.x(), w.y(), w.angle(), w.vx(), w.vy(), w.omega(), w.fx_contact(), w.torque_contact()}) {
     const auto* b = reinterpret_cast<const unsigned char*>(s.data());
@@ -174,6 +257,33 @@ TEST(World, SameInputsGiveBitIdenticalRuns) {
   EXPECT_EQ(std::memcmp(d.data(), g.data(), d.size()), 0) << "switching the thread count changed the run";
   World w{WorldParams{}};
   EXPECT_THROW(w.set_threads(0), std::invalid_argument);
+}
+
+// The numbering is storage, not arithmetic (world.hpp, "Determinism"): the
+// loose box with its grains added in two random orders, each grain keeping
+// its place in the loop as its rank key, steps as the box numbered in loop
+// order, to the bit, on one thread and on two; and a ring specimen numbered
+// along space by add_grains (what every specimen is) steps as the same
+// placement numbered largest first. Compared grain by grain, contacts and
+// breaks by the grains' places, walls, kinetic energy and balance.
+TEST(World, TheGrainsNumberingDoesNotChangeTheStepping) {
+  const auto ref = run_assembly(1, 2000, {.natural = true});
+  const auto a = run_assembly(1, 2000, {.shuffle = 5}), b = run_assembly(2, 2000, {.shuffle = 9});
+  ASSERT_EQ(ref.size(), a.size());
+  EXPECT_EQ(std::memcmp(ref.data(), a.data(), a.size()), 0) << "a random numbering changed the run";
+  ASSERT_EQ(ref.size(), b.size());
+  EXPECT_EQ(std::memcmp(ref.data(), b.data(), b.size()), 0) << "another numbering, on two threads, changed the run";
+  // Without the keys the same shuffle is another run: the comparison sees it.
+  const auto unkeyed = run_assembly(1, 2000, {.shuffle = 5, .keys = false});
+  ASSERT_EQ(ref.size(), unkeyed.size());
+  EXPECT_NE(std::memcmp(ref.data(), unkeyed.data(), unkeyed.size()), 0);
+  const auto spatial = run_specimen(1, false, false, true), placement = run_specimen(1, false, true),
+             placement2 = run_specimen(2, false, true);
+  ASSERT_EQ(spatial.size(), placement.size());
+  EXPECT_EQ(std::memcmp(spatial.data(), placement.data(), spatial.size()), 0)
+      << "numbering along space changed the specimen's run";
+  ASSERT_EQ(spatial.size(), placement2.size());
+  EXPECT_EQ(std::memcmp(spatial.data(), placement2.data(), spatial.size()), 0);
 }
 
 TEST(World, FreeFallFollowsCentralDifference) {

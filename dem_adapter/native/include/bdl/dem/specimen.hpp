@@ -71,7 +71,10 @@ Placement place_in_disc(const PlacementParams& params, Vec2 centre);
 // Random placement in a rectangle of the given aspect (height / width) whose
 // lower left corner is `lower_left`, its size from the fraction.
 Placement place_in_rectangle(const PlacementParams& params, double aspect, Vec2 lower_left);
-// Adds the placed grains to the world (at rest) and returns their ids.
+// Adds the placed grains to the world (at rest), numbered along space, and
+// returns their ids in placement order (ids[k] is placement grain k). Their
+// rank keys keep the placement order, after the grains already there (keys
+// from their ids, World's default).
 std::vector<std::uint32_t> add_grains(World& world, const Placement& placement);
 
 // Compaction runs in two stages, both under `stress`, in chunks of

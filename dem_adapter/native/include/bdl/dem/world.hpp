@@ -19,14 +19,20 @@
 // step to step until the caller overwrites them.
 //
 // Determinism: the same calls with the same inputs give bit-identical states,
-// for any `threads`: contacts are kept in a fixed order (ascending pairs of
-// grain indices) and every sum runs in that order.
+// for any `threads`. The arithmetic visits the grains in one order, their
+// rank: ascending `order` key (add_grain; by default the id), then id. Every
+// pair is taken from its lower-ranked grain, and every sum over pairs or
+// grains runs in rank order. So the numbering itself changes nothing: grains
+// numbered along space (which is what lets threads keep to their own share
+// of memory) with their placement order as keys step exactly as grains
+// numbered in placement order.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -175,7 +181,9 @@ class World {
 
   // ---- grains -------------------------------------------------------------
   // Adds a grain with its centroid at (pose.x, pose.y); returns its id.
-  std::uint32_t add_grain(const Shape& shape, const Pose& pose, Vec2 velocity = {}, double omega = 0);
+  // `order` is its rank key (Determinism above); none: its id.
+  std::uint32_t add_grain(const Shape& shape, const Pose& pose, Vec2 velocity = {}, double omega = 0,
+                          std::optional<std::uint64_t> order = std::nullopt);
   // Removes a grain (its contacts and bonds go with it, without a break event).
   // Throws std::out_of_range for an unknown id.
   void remove(std::uint32_t id);
@@ -234,8 +242,11 @@ class World {
   double time() const;          // s, sum of dt
 
   // ---- contacts and bonds ---------------------------------------------------
-  std::span<const Contact> contacts() const;  // ascending (a, b)
-  std::span<const WallContact> wall_contacts() const;  // ascending (wall, grain)
+  // In the pairs' order of the last step: by the index of the lower-ranked
+  // grain, then of the other (with ids in placement order, as with add_grain's
+  // default keys, ascending (a, b)).
+  std::span<const Contact> contacts() const;
+  std::span<const WallContact> wall_contacts() const;  // by wall, then grain rank
   // Bonds every grain-grain contact present at the current poses (walls are
   // never bonded) and returns how many bonds were created. The anchors sit on
   // each grain's surface on the contact normal through the contact point:
