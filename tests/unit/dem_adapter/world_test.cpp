@@ -1,12 +1,15 @@
-// World: determinism (acceptance item 7: two runs of the same inputs, and a
-// run on two threads, compared byte for byte, for a loose box of mixed grains
-// and for a compacted, bonded and overloaded ring specimen), the integrator against the
+// World: determinism (acceptance item 7: two runs of the same inputs, a run
+// on two threads, one with teams of one thread between full teams, and runs
+// of the same grains numbered in other orders, compared byte for byte, for a
+// loose box of mixed grains and for a compacted, bonded and overloaded ring
+// specimen), the integrator against the
 // closed-form central-difference sequences (free fall, local damping), the
 // time step formula, walls (moving at a prescribed velocity; a servo wall
 // holding its target stress), the Love-Weber stress of a pressed pair against
 // the hand sum, kinetic energy and coordination number, removal of grains,
 // the neighbour list rebuild rule and the parameter checks.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <array>
@@ -83,11 +86,14 @@ std::vector<unsigned char> in_natural_order(const World& w, const std::vector<st
   return {b, b + v.size() * sizeof(double)};
 }
 
-// How run_assembly numbers the grains and returns the state.
+// How run_assembly numbers the grains, steps them and returns the state.
 struct Numbering {
   unsigned shuffle = 0;   // 0: in the loop's order; else in a random order of this seed,
   bool keys = true;       // each with its place in the loop as its rank key (else the default, its id)
   bool natural = false;   // the state in_natural_order (always when shuffled), else World's arrays
+  // Every other step from inside a parallel region with nesting off, where
+  // the World's region gets a team of one whatever `threads` asks for.
+  bool short_teams = false;
 };
 
 std::vector<unsigned char> run_assembly(int threads, int steps, Numbering numbering = {}) {
@@ -153,7 +159,16 @@ std::vector<unsigned char> run_assembly(int threads, int steps, Numbering number
   for (int k = 0; k < steps; ++k) {
     if (k == 1000) w.bond_all_contacts({50, 50});
     if (k == 1500) w.remove(natural[37]);  // a removal renumbers the grains after it
-    w.step(dt);
+    if (numbering.short_teams && k % 2 == 1) {
+      const int levels = omp_get_max_active_levels();
+      omp_set_max_active_levels(1);
+#pragma omp parallel num_threads(2)
+#pragma omp single
+      w.step(dt);
+      omp_set_max_active_levels(levels);
+    } else {
+      w.step(dt);
+    }
   }
   if (numbering.shuffle != 0 || numbering.natural) return in_natural_order(w, natural);
   std::vector<unsigned char> bytes;
@@ -255,6 +270,11 @@ TEST(World, SameInputsGiveBitIdenticalRuns) {
   const auto g = run_specimen(1, true);
   ASSERT_EQ(d.size(), g.size());
   EXPECT_EQ(std::memcmp(d.data(), g.data(), d.size()), 0) << "switching the thread count changed the run";
+  // A team smaller than asked for (OMP_THREAD_LIMIT, nesting) between full
+  // ones: the shares of the threads that did not start are not counted.
+  const auto h = run_assembly(2, 2000, {.short_teams = true});
+  ASSERT_EQ(a.size(), h.size());
+  EXPECT_EQ(std::memcmp(a.data(), h.data(), a.size()), 0) << "a team of one stepped differently";
   World w{WorldParams{}};
   EXPECT_THROW(w.set_threads(0), std::invalid_argument);
 }
