@@ -94,7 +94,7 @@ double circle_area(const std::vector<Shape>& shapes) {
 
 double solid_area(const World& world) {
   double a = 0;
-  for (std::size_t i = 0; i < world.size(); ++i) a += world.shape(i).area();
+  for (const std::uint32_t i : world.rank_order()) a += world.shape(i).area();  // (whatever the numbering)
   return a;
 }
 
@@ -240,8 +240,9 @@ std::vector<std::uint32_t> add_grains(World& world, const Placement& placement) 
   std::vector<std::size_t> order(grains.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
-  // Keys after those of the grains already there (their ids, by default).
-  const std::uint64_t base = world.size() == 0 ? 0 : std::uint64_t{world.ids().back()} + 1;
+  // The keys are the ids placement order would give: after those of the
+  // grains already there (their ids by default, or an earlier placement's).
+  const std::uint64_t base = world.next_id();
   std::vector<std::uint32_t> ids(grains.size());
   for (std::size_t k : order) ids[k] = world.add_grain(grains[k].shape, grains[k].pose, {}, 0, base + k);
   return ids;

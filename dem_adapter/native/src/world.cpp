@@ -18,6 +18,8 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 // Separating-axis witnesses of a neighbour pair (World::Impl::witness).
 constexpr std::uint8_t kNoWitness = 255;
 constexpr std::uint8_t kEdgeOfB = 128;
+// World::Impl::of_grain: the grain is the candidate's second.
+constexpr std::uint32_t kSecond = 0x80000000u;
 
 // Without branches: the signs of the grains' velocities are not predictable.
 double sgn(double v) { return static_cast<double>((v > 0) - (v < 0)); }
@@ -103,11 +105,10 @@ struct World::Impl {
   std::vector<char> driven;
   // The order in which the arithmetic visits the grains (World's header,
   // "Determinism"): grain i's place is rank[i], ascending (order_key, id);
-  // by_rank lists the grains in that order. Stale after add_grain or remove
-  // (rank_dirty) until the next use.
+  // by_rank lists the grains in that order. Kept up to date by add_grain and
+  // remove_index.
   std::vector<std::uint64_t> order_key;
-  mutable std::vector<std::uint32_t> rank, by_rank;
-  mutable bool rank_dirty = false;
+  std::vector<std::uint32_t> rank, by_rank;
   std::vector<Shape> shapes;
   std::vector<std::size_t> vert_offset;  // into wv, per grain
   std::vector<Vec2> wv;                  // world vertices
@@ -128,6 +129,7 @@ struct World::Impl {
   // so that a step reuses the previous one's storage instead of allocating.
   std::vector<History> hist_next, whist_next;
   std::vector<WallContact> wrecs_next;
+  std::vector<std::uint32_t> near_wall;  // wall_contacts' scratch
   std::vector<BondBreak> events;
   std::size_t broken_tensile = 0, broken_shear = 0;
 
@@ -168,10 +170,11 @@ struct World::Impl {
   // Which candidates act on each grain, for gathering the forces grain by
   // grain (in parallel): the candidates of grain i are
   // of_grain[grain_start[i] .. grain_start[i+1]), ordered by the other
-  // grain's rank. Rebuilt when the candidate list changes (cand_of_index is
+  // grain's rank, each with kSecond set where grain i is its second.
+  // Rebuilt when the candidate list or the ranks change (cand_of_index is
   // the list it was built for).
   std::vector<std::uint32_t> grain_start, of_grain;
-  mutable bool force_index_stale = true;
+  bool force_index_stale = true;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> cand_of_index;
   // One clipping scratch per thread, each on its own cache lines.
   struct alignas(64) Scratch {
@@ -196,29 +199,42 @@ struct World::Impl {
     return static_cast<std::size_t>(it - id.begin());
   }
 
-  void update_ranks() const {
-    if (!rank_dirty) return;
-    const std::size_t n = id.size();
-    by_rank.resize(n);
-    for (std::size_t i = 0; i < n; ++i) by_rank[i] = static_cast<std::uint32_t>(i);
-    std::sort(by_rank.begin(), by_rank.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return order_key[a] < order_key[b] || (order_key[a] == order_key[b] && id[a] < id[b]);
-    });
-    rank.resize(n);
-    for (std::size_t r = 0; r < n; ++r) rank[by_rank[r]] = static_cast<std::uint32_t>(r);
-    rank_dirty = false;
+  bool rank_before(std::uint32_t a, std::uint32_t b) const {
+    return order_key[a] < order_key[b] || (order_key[a] == order_key[b] && id[a] < id[b]);
+  }
+
+  // The grain just appended (the last index) takes its place in the order.
+  void rank_appended() {
+    const auto i = static_cast<std::uint32_t>(id.size() - 1);
+    const auto at = std::upper_bound(by_rank.begin(), by_rank.end(), i,
+                                     [&](std::uint32_t a, std::uint32_t b) { return rank_before(a, b); });
+    const auto from = static_cast<std::size_t>(at - by_rank.begin());
+    by_rank.insert(at, i);
+    rank.push_back(0);
+    for (std::size_t r = from; r < by_rank.size(); ++r) rank[by_rank[r]] = static_cast<std::uint32_t>(r);
     force_index_stale = true;  // the gathering order follows the ranks
+  }
+
+  // Grain r removed (indices after it move down by one).
+  void rank_removed(std::size_t r) {
+    std::size_t w = 0;
+    for (const std::uint32_t i : by_rank) {
+      if (i == r) continue;
+      by_rank[w++] = i > r ? i - 1 : i;
+    }
+    by_rank.resize(w);
+    rank.resize(w);
+    for (std::size_t q = 0; q < w; ++q) rank[by_rank[q]] = static_cast<std::uint32_t>(q);
+    force_index_stale = true;
   }
 
   // The contact list in the rank order of its pairs (lower rank, then the
   // other), for the sums over it that a user sees: the same for any numbering.
+  // (`hist` runs parallel to `contacts`, each pair from its lower rank.)
   std::vector<std::uint32_t> contacts_by_rank() const {
-    update_ranks();
     std::vector<std::array<std::uint32_t, 3>> key(contacts.size());
-    for (std::size_t k = 0; k < contacts.size(); ++k) {
-      const std::uint32_t ra = rank[index_of(contacts[k].a)], rb = rank[index_of(contacts[k].b)];
-      key[k] = {std::min(ra, rb), std::max(ra, rb), static_cast<std::uint32_t>(k)};
-    }
+    for (std::size_t k = 0; k < contacts.size(); ++k)
+      key[k] = {rank[hist[k].ia], rank[hist[k].ib], static_cast<std::uint32_t>(k)};
     std::sort(key.begin(), key.end());
     std::vector<std::uint32_t> order(key.size());
     for (std::size_t k = 0; k < key.size(); ++k) order[k] = key[k][2];
@@ -297,7 +313,6 @@ struct World::Impl {
 
   void build_neighbours() {
     const std::size_t n = x.size();
-    update_ranks();
     pairs.clear();
     x_build = x;
     y_build = y;
@@ -309,7 +324,7 @@ struct World::Impl {
         skin = params.verlet_skin;
       } else {
         double sum = 0;
-        for (double r : bound) sum += r;
+        for (const std::uint32_t i : by_rank) sum += bound[i];
         skin = 0.1 * 2 * sum / static_cast<double>(n);
       }
     }
@@ -694,12 +709,13 @@ struct World::Impl {
     std::vector<std::uint32_t> fill(grain_start.begin(), grain_start.end() - 1);
     for (std::size_t k = 0; k < cand.size(); ++k) {
       of_grain[fill[cand[k].first]++] = static_cast<std::uint32_t>(k);
-      of_grain[fill[cand[k].second]++] = static_cast<std::uint32_t>(k);
+      of_grain[fill[cand[k].second]++] = static_cast<std::uint32_t>(k) | kSecond;
     }
     // A grain has a handful of candidates: insertion sort by the other's rank.
     for (std::size_t i = 0; i < n; ++i) {
-      const auto other_rank = [&](std::uint32_t k) {
-        return rank[cand[k].first == i ? cand[k].second : cand[k].first];
+      const auto other_rank = [&](std::uint32_t e) {
+        const auto& c = cand[e & ~kSecond];
+        return rank[(e & kSecond) != 0 ? c.first : c.second];
       };
       for (std::uint32_t q = grain_start[i] + 1; q < grain_start[i + 1]; ++q) {
         const std::uint32_t k = of_grain[q];
@@ -717,10 +733,10 @@ struct World::Impl {
   void gather_forces(std::size_t i) {
     double fx = 0, fy = 0, tq = 0;
     for (std::uint32_t q = grain_start[i]; q < grain_start[i + 1]; ++q) {
-      const std::uint32_t k = of_grain[q];
-      const Result& r = results[k];
+      const std::uint32_t e = of_grain[q];
+      const Result& r = results[e & ~kSecond];
       if (!r.exists) continue;
-      if (cand[k].second == i) {
+      if ((e & kSecond) != 0) {
         fx += r.force.x;
         fy += r.force.y;
         tq += r.torque_b;
@@ -752,9 +768,13 @@ struct World::Impl {
     next_prev.resize(cand.size());
     same_candidates = same;
     if (broke == 0) return;
-    for (std::size_t k = 0; k < cand.size(); ++k) {
-      const Result& r = results[k];
-      if (!r.broke) continue;
+    // The step's breaks in the rank order of their pairs.
+    std::vector<std::array<std::uint32_t, 3>> order;
+    for (std::size_t k = 0; k < cand.size(); ++k)
+      if (results[k].broke) order.push_back({rank[cand[k].first], rank[cand[k].second], static_cast<std::uint32_t>(k)});
+    std::sort(order.begin(), order.end());
+    for (const auto& o : order) {
+      const Result& r = results[o[2]];
       events.push_back({cycle, r.rec.a, r.rec.b, r.rec.point, r.type});
       (r.type == BreakType::tensile ? broken_tensile : broken_shear)++;
     }
@@ -851,11 +871,15 @@ struct World::Impl {
       wall_f[w] = {};
       wall_nc[w] = 0;
       const double mu = wl.friction >= 0 ? wl.friction : m.friction;
-      // In rank order: the wall's force is a sum over its grains.
-      for (const std::uint32_t gi : by_rank) {
+      // The grains within reach of the wall, found in memory order, then
+      // taken in rank order: the wall's force is a sum over them.
+      near_wall.clear();
+      for (std::size_t i = 0; i < x.size(); ++i)
+        if (dot(Vec2{x[i], y[i]} - wl.point, wl.normal) < bound[i]) near_wall.push_back(static_cast<std::uint32_t>(i));
+      std::sort(near_wall.begin(), near_wall.end(), [&](std::uint32_t a, std::uint32_t b) { return rank[a] < rank[b]; });
+      for (const std::uint32_t gi : near_wall) {
         const std::size_t i = gi;
         const Vec2 c{x[i], y[i]};
-        if (dot(c - wl.point, wl.normal) >= bound[i]) continue;
         const ContactGeometry g = shapes[i].is_disc() ? halfplane_disc(wl.point, wl.normal, c, shapes[i].radius())
                                                        : halfplane_polygon(wl.point, wl.normal, verts(i), c, s);
         if (!g.touching) continue;
@@ -950,7 +974,6 @@ struct World::Impl {
 
   void step(double dt) {
     if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("dem step: dt must be > 0");
-    update_ranks();
     if (needs_rebuild()) build_neighbours();
     forces_and_motion(dt);
     move_walls(dt);
@@ -1072,7 +1095,7 @@ struct World::Impl {
     whist.resize(w);
     wcontacts.resize(w);
     dirty = true;
-    rank_dirty = true;
+    rank_removed(r);
   }
 };
 
@@ -1121,7 +1144,7 @@ std::uint32_t World::add_grain(const Shape& shape, const Pose& pose, Vec2 veloci
   for (auto* v : {&m.fx_ext, &m.fy_ext, &m.t_ext, &m.fx_c, &m.fy_c, &m.t_c}) v->push_back(0.0);
   m.driven.push_back(0);
   m.order_key.push_back(order.value_or(gid));
-  m.rank_dirty = true;
+  m.rank_appended();
   m.vert_offset.push_back(m.wv.size());
   m.wv.resize(m.wv.size() + shape.vertices().size());
   m.shapes.push_back(shape);
@@ -1132,6 +1155,8 @@ std::uint32_t World::add_grain(const Shape& shape, const Pose& pose, Vec2 veloci
 
 void World::remove(std::uint32_t gid) { impl_->remove_index(impl_->index_of(gid)); }
 std::size_t World::size() const { return impl_->id.size(); }
+std::uint32_t World::next_id() const { return impl_->next_id; }
+std::span<const std::uint32_t> World::rank_order() const { return impl_->by_rank; }
 bool World::contains(std::uint32_t gid) const { return std::binary_search(impl_->id.begin(), impl_->id.end(), gid); }
 std::size_t World::index_of(std::uint32_t gid) const { return impl_->index_of(gid); }
 
@@ -1244,7 +1269,6 @@ Stress World::stress(double area) const {
 
 double World::kinetic_energy() const {
   const Impl& m = *impl_;
-  m.update_ranks();
   double e = 0;
   for (const std::uint32_t i : m.by_rank)
     e += 0.5 * m.mass[i] * (m.vx[i] * m.vx[i] + m.vy[i] * m.vy[i]) + 0.5 * m.inertia[i] * m.omega[i] * m.omega[i];
@@ -1258,7 +1282,6 @@ double World::coordination_number() const {
 
 double World::unbalanced_force_ratio() const {
   const Impl& m = *impl_;
-  m.update_ranks();
   double res = 0;
   std::size_t n = 0;
   for (const std::uint32_t i : m.by_rank) {

@@ -36,12 +36,6 @@ Wall make_wall(Vec2 point, Vec2 normal, double length) {
   return w;
 }
 
-// A box of 4 walls around a square grid of ~300 grains: faces-aligned
-// octagons and discs touching their neighbours (overlap 3e-8 m), irregular
-// pentagons loose in their cells with random velocities, gravity, and a servo
-// top wall; bonded after 1000 steps, run on while bonds break. It exercises
-// every contact type, bonds, breaks and the threaded contact loop (over 512
-// candidate pairs).
 // The state of `w` as bytes, grain by grain in the order `natural` lists
 // their ids, the contacts and breaks by those grains' places in it: the
 // same for two worlds that differ only in how the grains are numbered.
@@ -58,13 +52,14 @@ std::vector<unsigned char> in_natural_order(const World& w, const std::vector<st
   for (std::size_t k = 0; k < natural.size(); ++k) place[natural[k]] = static_cast<std::uint32_t>(k);
   // A contact from its lower grain in the natural order: flipped if need be
   // (normal and branch turn round, the force components stay).
-  std::vector<std::array<double, 8>> c;
+  std::vector<std::array<double, 13>> c;
   for (const Contact& k : w.contacts()) {
     const bool flip = place[k.a] > place[k.b];
     const double sg = flip ? -1 : 1;
     c.push_back({static_cast<double>(std::min(place[k.a], place[k.b])),
                  static_cast<double>(std::max(place[k.a], place[k.b])), sg * k.normal.x, sg * k.normal.y,
-                 k.normal_force, k.shear_force, k.overlap, static_cast<double>(k.bonded)});
+                 k.normal_force, k.shear_force, k.overlap, static_cast<double>(k.bonded), sg * k.branch.x,
+                 sg * k.branch.y, k.point.x, k.point.y, static_cast<double>(k.sliding)});
   }
   std::sort(c.begin(), c.end());
   for (const auto& r : c) v.insert(v.end(), r.begin(), r.end());
@@ -77,15 +72,30 @@ std::vector<unsigned char> in_natural_order(const World& w, const std::vector<st
   for (const auto& r : e) v.insert(v.end(), r.begin(), r.end());
   for (std::size_t k = 0; k < w.wall_count(); ++k) {
     v.push_back(w.wall_stress(k));
+    v.push_back(w.wall_force(k).x);
+    v.push_back(w.wall_force(k).y);
     v.push_back(w.wall(k).point.x);
     v.push_back(w.wall(k).point.y);
   }
   v.push_back(w.kinetic_energy());
   v.push_back(w.unbalanced_force_ratio());
+  const Stress st = w.stress(1.0);
+  v.insert(v.end(), {st.xx, st.xy, st.yx, st.yy, w.verlet_skin()});
+  // The order the arithmetic takes the grains in, by their places (sums over
+  // a few grains can come out the same in two orders by chance).
+  for (const std::uint32_t i : w.rank_order()) v.push_back(static_cast<double>(place[w.ids()[i]]));
+  // The events in the order they were logged, too (within a cycle, the rank order of their pairs).
+  for (const BondBreak& b : w.events()) v.push_back(static_cast<double>(std::min(place[b.a], place[b.b])));
   const auto* b = reinterpret_cast<const unsigned char*>(v.data());
   return {b, b + v.size() * sizeof(double)};
 }
 
+// A box of 4 walls around a square grid of ~300 grains: faces-aligned
+// octagons and discs touching their neighbours (overlap 3e-8 m), irregular
+// pentagons loose in their cells with random velocities, gravity, and a servo
+// top wall; bonded after 1000 steps, run on while bonds break. It exercises
+// every contact type, bonds, breaks and the threaded contact loop (over 512
+// candidate pairs).
 // How run_assembly numbers the grains, steps them and returns the state.
 struct Numbering {
   unsigned shuffle = 0;   // 0: in the loop's order; else in a random order of this seed,
@@ -304,6 +314,68 @@ TEST(World, TheGrainsNumberingDoesNotChangeTheStepping) {
       << "numbering along space changed the specimen's run";
   ASSERT_EQ(spatial.size(), placement2.size());
   EXPECT_EQ(std::memcmp(spatial.data(), placement2.data(), spatial.size()), 0);
+}
+
+// Two placements added one after the other, the highest ids of the first
+// removed in between, falling onto a floor and onto each other under a
+// strong gravity, bonded halfway, loaded until bonds break. add_grains (numbered along space)
+// steps as the same grains numbered in placement order with the World's
+// default keys.
+std::vector<unsigned char> run_two_batches(bool along_space) {
+  WorldParams p;
+  p.gravity = {0, -200};
+  World w(p);
+  PlacementParams pp;
+  pp.count = 60;
+  pp.seed = 3;
+  const Placement first = place_in_disc(pp, {0, 0.02});
+  pp.seed = 4;
+  const Placement second = place_in_disc(pp, {0.002, 0.056});
+  const auto add = [&](const Placement& pl) {
+    if (along_space) return add_grains(w, pl);
+    std::vector<std::uint32_t> ids;
+    for (const auto& g : pl.grains) ids.push_back(w.add_grain(g.shape, g.pose));
+    return ids;
+  };
+  std::vector<std::uint32_t> natural = add(first);
+  // The five grains with the highest ids of this numbering, and the same
+  // grains (by placement) in the other.
+  std::vector<std::uint32_t> by_id = natural;
+  std::sort(by_id.begin(), by_id.end());
+  std::vector<std::size_t> gone;
+  for (std::size_t k = 0; k < natural.size(); ++k)
+    if (natural[k] >= by_id[by_id.size() - 5]) gone.push_back(k);
+  if (!along_space) {
+    // The same placement grains as the spatial numbering removes.
+    World probe{WorldParams{}};
+    const auto ids = add_grains(probe, first);
+    std::vector<std::uint32_t> sorted = ids;
+    std::sort(sorted.begin(), sorted.end());
+    gone.clear();
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      if (ids[k] >= sorted[sorted.size() - 5]) gone.push_back(k);
+  }
+  for (const std::size_t k : gone) w.remove(natural[k]);
+  const std::vector<std::uint32_t> more = add(second);
+  natural.insert(natural.end(), more.begin(), more.end());
+  double bottom = 1;
+  for (const auto& g : first.grains) bottom = std::min(bottom, g.pose.y - g.shape.bounding_radius());
+  w.add_wall(make_wall({0, bottom}, {0, 1}, 0.1));
+  const double dt = w.stable_time_step(0.2);
+  for (int k = 0; k < 30000; ++k) {
+    if (k == 20000) w.bond_all_contacts({5, 5});
+    w.step(dt);
+  }
+  std::cout << "[ measured ] two batches: " << w.size() << " grains, " << w.contacts().size() << " contacts, "
+            << w.bonds_intact() << " bonds intact, " << w.events().size() << " broken\n";
+  EXPECT_GT(w.contacts().size(), 20u);
+  return in_natural_order(w, natural);
+}
+
+TEST(World, PlacementsAddedAfterARemovalStepAsInPlacementOrder) {
+  const auto spatial = run_two_batches(true), placement = run_two_batches(false);
+  ASSERT_EQ(spatial.size(), placement.size());
+  EXPECT_EQ(std::memcmp(spatial.data(), placement.data(), spatial.size()), 0);
 }
 
 TEST(World, FreeFallFollowsCentralDifference) {

@@ -188,6 +188,10 @@ class World {
   // Throws std::out_of_range for an unknown id.
   void remove(std::uint32_t id);
   std::size_t size() const;
+  std::uint32_t next_id() const;  // the id the next add_grain gives
+  // The grains' indices in rank order (Determinism above): a sum over the
+  // grains in this order comes out the same for any numbering.
+  std::span<const std::uint32_t> rank_order() const;
   bool contains(std::uint32_t id) const;
   std::size_t index_of(std::uint32_t id) const;  // throws std::out_of_range
 
