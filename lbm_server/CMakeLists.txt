@@ -1,10 +1,11 @@
 # bdl::lbm — the lattice Boltzmann library (no protocol, no DEM).
 add_library(bdl_lbm
   src/coverage.cpp
-  src/solver.cpp)
+  src/solver.cpp
+  src/solver_checkpoint.cpp)
 add_library(bdl::lbm ALIAS bdl_lbm)
 target_include_directories(bdl_lbm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(bdl_lbm PUBLIC bdl::simd PRIVATE bdl::warnings)
+target_link_libraries(bdl_lbm PUBLIC bdl::simd bdl::archive PRIVATE bdl::warnings)
 
 # lbm_server — the process: bdl.v1 requests in, the solver behind them.
 add_library(bdl_lbm_service src/service.cpp)

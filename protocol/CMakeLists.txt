@@ -13,3 +13,9 @@ target_include_directories(bdl_protocol PUBLIC
 target_link_libraries(bdl_protocol PUBLIC protobuf::libprotobuf PkgConfig::ZMQ
   PRIVATE bdl::warnings)
 target_compile_definitions(bdl_protocol PRIVATE BDL_VERSION_STRING="${PROJECT_VERSION}")
+
+# bdl::archive — the header-only binary state files of checkpoints; no
+# Protobuf, so that the physics libraries can write their state with it.
+add_library(bdl_archive INTERFACE)
+add_library(bdl::archive ALIAS bdl_archive)
+target_include_directories(bdl_archive INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,7 +4,8 @@ add_library(bdl_dem_native
   src/geometry.cpp
   src/contact.cpp
   src/world.cpp
+  src/world_checkpoint.cpp
   src/specimen.cpp)
 add_library(bdl::dem_native ALIAS bdl_dem_native)
 target_include_directories(bdl_dem_native PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(bdl_dem_native PUBLIC bdl::simd PRIVATE bdl::warnings)
+target_link_libraries(bdl_dem_native PUBLIC bdl::simd bdl::archive PRIVATE bdl::warnings)

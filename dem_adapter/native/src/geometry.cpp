@@ -4,6 +4,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace bdl::dem {
 
@@ -88,6 +89,17 @@ Shape Shape::polygon(std::span<const Vec2> vertices) {
   }
   s.area_ = props.area;
   s.polar_moment_ = props.polar_moment;
+  return s;
+}
+
+Shape Shape::from_parts(Parts p) {
+  Shape s;
+  s.vertices_ = std::move(p.vertices);
+  s.radius_ = p.radius;
+  s.area_ = p.area;
+  s.polar_moment_ = p.polar_moment;
+  s.bounding_radius_ = p.bounding_radius;
+  s.centroid_offset_ = p.centroid_offset;
   return s;
 }
 

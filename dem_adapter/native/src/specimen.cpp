@@ -332,6 +332,33 @@ RingBoundary::RingBoundary(Vec2 centre, double sector_width) : centre_(centre), 
   if (!(sector_width > 0)) throw std::invalid_argument("ring boundary: sector width must be > 0");
 }
 
+void RingBoundary::save(archive::Writer& out) const {
+  out(centre_);
+  out(sector_width_);
+  out(sectors_);
+  out(prefer_touching_);
+  out(balanced_);
+  out(ids_);
+  out(share_);
+}
+
+RingBoundary RingBoundary::load(archive::Reader& in) {
+  Vec2 centre;
+  double width = 0;
+  in(centre);
+  in(width);
+  RingBoundary b(centre, width);
+  in(b.sectors_);
+  in(b.prefer_touching_);
+  in(b.balanced_);
+  in(b.ids_);
+  in(b.share_);
+  if (b.ids_.size() != b.share_.size())
+    throw archive::Error(in.path().string() + ": a ring boundary with " + std::to_string(b.ids_.size()) +
+                         " grains and " + std::to_string(b.share_.size()) + " shares");
+  return b;
+}
+
 namespace {
 // Entry of `id` in ascending `ids`, or -1.
 std::ptrdiff_t entry_of(std::span<const std::uint32_t> ids, std::uint32_t id) {

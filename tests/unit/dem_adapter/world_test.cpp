@@ -2,7 +2,7 @@
 // on two threads, one with teams of one thread between full teams, and runs
 // of the same grains numbered in other orders, compared byte for byte, for a
 // loose box of mixed grains and for a compacted, bonded and overloaded ring
-// specimen), the integrator against the
+// specimen; and the box through a checkpoint file), the integrator against the
 // closed-form central-difference sequences (free fall, local damping), the
 // time step formula, walls (moving at a prescribed velocity; a servo wall
 // holding its target stress), the Love-Weber stress of a pressed pair against
@@ -15,6 +15,8 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <string>
 #include <iostream>
 #include <numbers>
 #include <random>
@@ -104,7 +106,24 @@ struct Numbering {
   // Every other step from inside a parallel region with nesting off, where
   // the World's region gets a team of one whatever `threads` asks for.
   bool short_teams = false;
+  // Before this step: the World written to a checkpoint, and stepped on as
+  // the World read back from it.
+  int reload_at = -1;
 };
+
+// `w` through a checkpoint file and back.
+World reloaded(const World& w) {
+  const std::string path = testing::TempDir() + "world_test_checkpoint.bin";
+  {
+    archive::Writer out(path, "world_test", 1);
+    w.save(out);
+    out.commit();
+  }
+  archive::Reader in(path, "world_test", 1);
+  World back = World::load(in);
+  in.finish();
+  return back;
+}
 
 std::vector<unsigned char> run_assembly(int threads, int steps, Numbering numbering = {}) {
   WorldParams p;
@@ -169,6 +188,7 @@ std::vector<unsigned char> run_assembly(int threads, int steps, Numbering number
   for (int k = 0; k < steps; ++k) {
     if (k == 1000) w.bond_all_contacts({50, 50});
     if (k == 1500) w.remove(natural[37]);  // a removal renumbers the grains after it
+    if (k == numbering.reload_at) w = reloaded(w);
     if (numbering.short_teams && k % 2 == 1) {
       const int levels = omp_get_max_active_levels();
       omp_set_max_active_levels(1);
@@ -287,6 +307,37 @@ TEST(World, SameInputsGiveBitIdenticalRuns) {
   EXPECT_EQ(std::memcmp(a.data(), h.data(), a.size()), 0) << "a team of one stepped differently";
   World w{WorldParams{}};
   EXPECT_THROW(w.set_threads(0), std::invalid_argument);
+}
+
+// A checkpoint carries the whole state (world.hpp, "checkpoints"): the loose
+// box written and read back before its first step, just after bonding, with
+// bonds breaking, and after a removal steps on as the box never written, to
+// the bit, on one thread and on two. A file cut short, or of another kind, is
+// refused with its name.
+TEST(World, ACheckpointReadBackStepsOnToTheBit) {
+  const auto ref = run_assembly(1, 2000);
+  for (const int at : {0, 1001, 1400, 1600}) {
+    const auto got = run_assembly(1, 2000, {.reload_at = at});
+    ASSERT_EQ(ref.size(), got.size()) << "read back before step " << at;
+    EXPECT_EQ(std::memcmp(ref.data(), got.data(), ref.size()), 0) << "read back before step " << at;
+  }
+  const auto two = run_assembly(2, 2000, {.reload_at = 1400});
+  ASSERT_EQ(ref.size(), two.size());
+  EXPECT_EQ(std::memcmp(ref.data(), two.data(), ref.size()), 0) << "read back on two threads";
+
+  const std::string path = testing::TempDir() + "world_test_cut.bin";
+  {
+    World w{WorldParams{}};
+    w.add_grain(Shape::regular_polygon(8, 2e-3), {0, 0, 0});
+    archive::Writer out(path, "world_test", 1);
+    w.save(out);
+    out.commit();
+  }
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - 8);
+  archive::Reader cut(path, "world_test", 1);
+  EXPECT_THROW((void)World::load(cut), archive::Error);
+  EXPECT_THROW(archive::Reader(path, "another_kind", 1), archive::Error);
+  EXPECT_THROW(archive::Reader(path, "world_test", 2), archive::Error);
 }
 
 // The numbering is storage, not arithmetic (world.hpp, "Determinism"): the

@@ -1,9 +1,12 @@
 // Solver invariants: mass and momentum bookkeeping with a moving particle,
+// a checkpoint read back stepping on to the bit,
 // the sign of force and torque, and the configuration checks.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "bdl/lbm/solver.hpp"
 
@@ -269,6 +272,73 @@ TEST(Solver, PeriodicImagesMapLikeTheOriginal) {
   }
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(f[0][c], f[1][c], 1e-12 * std::abs(f[0][0]));
   EXPECT_LT(f[0][0], 0.0);  // moving +x through still fluid: dragged back
+}
+
+}  // namespace
+}  // namespace bdl::lbm
+
+namespace bdl::lbm {
+namespace {
+
+// solver.hpp, "Checkpoints": a channel driven by a pressure region past a
+// moving octagon, written after 300 steps and read into a fresh Solver of
+// the same parameters, steps on as the original does: forces, fields and
+// mass the same to the bit. A Solver of another lattice, or of other
+// pressure regions, refuses the file with its name.
+TEST(Solver, ACheckpointReadBackStepsOnToTheBit) {
+  auto p = box(60, 30);
+  p.periodic_y = true;
+  p.pressure_regions.push_back({"inlet", false, {0, 0, 2e-3, 30e-3}, 0.0});
+  const std::string path = testing::TempDir() + "solver_test_checkpoint.bin";
+  One o;
+  o.y = 15e-3;
+  const auto move = [&](Solver& s, int n0, int steps, std::vector<double>& forces) {
+    for (int n = n0; n < n0 + steps; ++n) {
+      o.x = 20e-3 + 2e-3 * std::sin(0.01 * n);
+      o.vx = 2e-3 * 0.01 * std::cos(0.01 * n) / s.units().dt_s;
+      o.angle = 0.002 * n;
+      o.omega = 0.002 / s.units().dt_s;
+      s.step(o.view(), o.forces());
+      forces.insert(forces.end(), {o.fx, o.fy, o.torque});
+    }
+  };
+  Solver a(p);
+  a.register_shape(0, octagon(4e-3));
+  a.set_pressure("inlet", 1e-3);
+  std::vector<double> fa, fb;
+  move(a, 0, 300, fa);
+  {
+    archive::Writer out(path, "solver_test", 1);
+    a.save(out);
+    out.commit();
+  }
+  fa.clear();
+  move(a, 300, 400, fa);
+
+  Solver b(p);
+  b.register_shape(0, octagon(4e-3));  // shapes are not in the file
+  archive::Reader in(path, "solver_test", 1);
+  b.load(in);
+  EXPECT_EQ(b.step_count(), 300u);
+  move(b, 300, 400, fb);
+  EXPECT_EQ(fa, fb);
+  EXPECT_NE(fa.back(), 0.0);
+  const Fields x = a.fields(), y = b.fields();
+  EXPECT_EQ(x.density_kg_m3, y.density_kg_m3);
+  EXPECT_EQ(x.ux_m_s, y.ux_m_s);
+  EXPECT_EQ(a.fluid_mass_kg(), b.fluid_mass_kg());
+
+  auto other = box(61, 30);
+  other.periodic_y = true;
+  other.pressure_regions = p.pressure_regions;
+  Solver c(other);
+  archive::Reader again(path, "solver_test", 1);
+  EXPECT_THROW(c.load(again), archive::Error);
+  auto no_inlet = box(60, 30);
+  no_inlet.periodic_y = true;
+  Solver d(no_inlet);
+  archive::Reader third(path, "solver_test", 1);
+  EXPECT_THROW(d.load(third), archive::Error);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bdl/protocol/archive.hpp"
 #include "bdl/lbm/units.hpp"
 
 namespace bdl::lbm {
@@ -132,6 +133,15 @@ class Solver {
 
   // The PSM cells touched in the last step (for tests and benches).
   std::size_t psm_cell_count() const;
+
+  // Checkpoints: the populations, the step count, the pressure regions'
+  // values and the last step's sums, bit for bit. load() needs a Solver made
+  // with the same parameters (it checks the lattice and the regions, and
+  // throws archive::Error otherwise) and keeps the shapes registered with it;
+  // a step after it is the step the saved Solver would have taken.
+  // relative_change() reads 0 until then.
+  void save(archive::Writer& out) const;
+  void load(archive::Reader& in);
 
  private:
   struct Impl;

@@ -74,6 +74,17 @@ class Shape {
   // Where the centroid lay in the frame the vertices were given in (m).
   Vec2 centroid_offset() const { return centroid_offset_; }
 
+  // Every field as stored, for checkpoints: from_parts gives back the same
+  // shape to the bit, which building it again from its vertices (a centroid
+  // shift and sums in floating point) would not promise.
+  struct Parts {
+    std::vector<Vec2> vertices;
+    double radius = 0, area = 0, polar_moment = 0, bounding_radius = 0;
+    Vec2 centroid_offset;
+  };
+  Parts parts() const { return {vertices_, radius_, area_, polar_moment_, bounding_radius_, centroid_offset_}; }
+  static Shape from_parts(Parts p);
+
  private:
   std::vector<Vec2> vertices_;
   double radius_ = 0;

@@ -201,6 +201,11 @@ class RingBoundary {
   double total_share() const;  // m, sum of the shares (about the perimeter)
   Vec2 centre() const { return centre_; }
 
+  // Checkpoints: the boundary as detected last (its grains and shares), so
+  // that a run read back loads the same grains until its next detect().
+  void save(archive::Writer& out) const;
+  static RingBoundary load(archive::Reader& in);
+
  private:
   // A World seen as RingGrains; the buffers are kept so that re-detection
   // in a steady run does not allocate.

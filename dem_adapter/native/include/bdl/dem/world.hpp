@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "bdl/dem/geometry.hpp"
+#include "bdl/protocol/archive.hpp"
 
 namespace bdl::dem {
 
@@ -274,6 +275,17 @@ class World {
   double unbalanced_force_ratio() const;
   std::uint64_t neighbour_list_builds() const;
   double verlet_skin() const;  // m, the skin in use
+
+  // ---- checkpoints ------------------------------------------------------------
+  // The whole state a later step reads: parameters, grains (shapes, poses,
+  // velocities, orientation cosines, external loads, rank keys), walls,
+  // contacts with their shear springs and bonds, the break events, the
+  // neighbour list and its reference positions, cycle and time. load() gives
+  // a World that steps on to the bit as this one would; only the per-step
+  // work arrays are rebuilt, and none of them changes a result.
+  void save(archive::Writer& out) const;
+  // Throws archive::Error for a file that is not a World's state.
+  static World load(archive::Reader& in);
 
  private:
   struct Impl;
