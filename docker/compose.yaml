@@ -11,14 +11,20 @@ x-bdl: &bdl
   networks: [bdl]
 
 services:
+  # The servers see the results at the orchestrator's path: a sand production
+  # run has them write their checkpoints into its folder (orchestrator resume).
   lbm:
     <<: *bdl
     command: ["lbm_server", "--bind", "tcp://0.0.0.0:5555"]
+    volumes:
+      - ../results:/results
 
   dem:
     <<: *bdl
     # BDL_DEM_BACKEND=liggghts serves the LIGGGHTS backend (the case must say dem.backend: liggghts too).
     command: ["dem_adapter", "--backend", "${BDL_DEM_BACKEND:-native}", "--bind", "tcp://0.0.0.0:5556"]
+    volumes:
+      - ../results:/results
 
   orchestrator:
     <<: *bdl

@@ -117,6 +117,8 @@ bool Service::handle(const v1::Request& request, v1::Reply& reply) {
       return true;
     }
     case R::kField: field(reply); return true;
+    case R::kSaveState: save_state(request.save_state().path(), reply); return true;
+    case R::kLoadState: load_state(request.load_state().path(), reply); return true;
     case R::kShutdown:
       reply.mutable_ack();
       spdlog::info("shutdown requested");
@@ -154,6 +156,7 @@ void Service::configure(const v1::LbmConfig& config, v1::Reply& reply) {
                            " exceeds 0.1 (refine the time step: lower tau or h, or slow the flow)");
   }
   solver_ = std::move(s);
+  configured_ = fingerprint(config);
   auto* out = reply.mutable_configured();
   out->set_nx(static_cast<std::uint32_t>(solver_->nx()));
   out->set_ny(static_cast<std::uint32_t>(solver_->ny()));
@@ -161,6 +164,50 @@ void Service::configure(const v1::LbmConfig& config, v1::Reply& reply) {
   out->set_lattice_speed_m_s(u.c());
   out->set_expected_mach(ma);
   out->set_reynolds(re);
+}
+
+namespace {
+constexpr const char* kStateTag = "bdl lbm_server state";
+constexpr std::uint32_t kStateFormat = 1;
+}  // namespace
+
+// The configuration a checkpoint must be read back into: the threads do not
+// change a result, so a resumed run may use others.
+std::string Service::fingerprint(const v1::LbmConfig& config) {
+  v1::LbmConfig c = config;
+  c.clear_threads();
+  return c.SerializeAsString();
+}
+
+void Service::save_state(const std::string& path, v1::Reply& reply) {
+  const Solver& s = need_solver();
+  if (path.empty()) throw RequestError(Error::CODE_INVALID_ARGUMENT, "lbm_server: SaveState.path is empty");
+  try {
+    archive::Writer out(path, kStateTag, kStateFormat);
+    out(configured_);
+    s.save(out);
+    out.commit();
+  } catch (const archive::Error& e) {
+    throw RequestError(Error::CODE_INVALID_ARGUMENT, std::string("lbm_server: ") + e.what());
+  }
+  spdlog::info("state of step {} written to {}", s.step_count(), path);
+  reply.mutable_ack();
+}
+
+void Service::load_state(const std::string& path, v1::Reply& reply) {
+  Solver& s = need_solver();
+  try {
+    archive::Reader in(path, kStateTag, kStateFormat);
+    std::string written_for;
+    in(written_for);
+    if (written_for != configured_)
+      throw archive::Error(path + " was written by a lattice configured otherwise (LbmConfig differs)");
+    s.load(in);
+  } catch (const archive::Error& e) {
+    throw RequestError(Error::CODE_INVALID_ARGUMENT, std::string("lbm_server: ") + e.what());
+  }
+  spdlog::info("state of step {} read from {}", s.step_count(), path);
+  reply.mutable_ack();
 }
 
 void Service::step(const v1::ParticleBatch& b, v1::Reply& reply) {

@@ -370,6 +370,21 @@ int main_cli(int argc, char** argv) {
   run_cmd->add_option("--timeout", timeout_s, "seconds a process may take to answer one request (default 60)")
       ->check(CLI::Range(1.0, 86400.0));
 
+  RunOptions resume;
+  resume.resume = true;
+  std::string resume_dir;
+  auto* resume_cmd = app.add_subcommand(
+      "resume", "go on with a sand_production run from the checkpoint in its folder (written after every stage)");
+  resume_cmd->add_option("dir", resume_dir, "the run folder")->required();
+  resume_cmd->add_option("--set", resume.overrides, "dem.threads or lbm.threads only (results do not depend on them)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  resume_cmd->add_option("--lbm", resume.lbm_endpoint, "connect to this lbm_server instead of starting one");
+  resume_cmd->add_option("--dem", resume.dem_endpoint, "connect to this dem_adapter instead of starting one");
+  double resume_timeout_s = 60;
+  resume_cmd->add_option("--timeout", resume_timeout_s, "seconds a process may take to answer one request (default 60)")
+      ->check(CLI::Range(1.0, 86400.0));
+
   std::vector<std::string> validate_paths, validate_sets;
   auto* val_cmd = app.add_subcommand("validate", "check case files without running them");
   val_cmd->add_option("case", validate_paths, "case file(s)")->required();
@@ -396,8 +411,10 @@ int main_cli(int argc, char** argv) {
 
   if (argc > 1 && argv[1][0] != '-') {
     const std::string cmd = argv[1];
-    if (cmd != "run" && cmd != "validate" && cmd != "sweep" && cmd != "report") {
-      return error_line("unknown command '" + cmd + "' (run, validate, sweep or report; see orchestrator --help)") + 1;
+    if (cmd != "run" && cmd != "resume" && cmd != "validate" && cmd != "sweep" && cmd != "report") {
+      return error_line("unknown command '" + cmd +
+                        "' (run, resume, validate, sweep or report; see orchestrator --help)") +
+             1;
     }
   }
   try {
@@ -413,6 +430,12 @@ int main_cli(int argc, char** argv) {
       run.request_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(timeout_s * 1000));
       return run_command(run);
     }
+    if (*resume_cmd) {
+      resume.case_path = (fs::path(resume_dir) / "case.yaml").string();
+      resume.out_dir = resume_dir;
+      resume.request_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(resume_timeout_s * 1000));
+      return run_command(resume);
+    }
     if (*val_cmd) return validate_command(validate_paths, validate_sets);
     if (*sweep_cmd) return sweep_command(sweep);
     if (*report_cmd) return report_command(report_dir);
@@ -422,7 +445,7 @@ int main_cli(int argc, char** argv) {
   } catch (const std::exception& e) {
     return error_line(e.what());
   }
-  return error_line("no command given (run, validate, sweep or report)");
+  return error_line("no command given (run, resume, validate, sweep or report)");
 }
 
 }  // namespace bdl::orchestrator

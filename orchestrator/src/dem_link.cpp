@@ -88,6 +88,21 @@ void DemLink::remove(const std::vector<std::uint32_t>& ids) {
   if (!reply_.has_ack()) throw RunError("dem_adapter answered the removal with something else");
 }
 
+void DemLink::save_state(const std::string& path) {
+  v1::Request req;
+  req.mutable_save_state()->set_path(path);
+  link_.call("checkpoint", req, reply_);
+  if (!reply_.has_ack()) throw RunError("dem_adapter answered the checkpoint with something else");
+}
+
+v1::DemPrepared DemLink::load_state(const std::string& path) {
+  v1::Request req;
+  req.mutable_load_state()->set_path(path);
+  link_.call("reading a checkpoint", req, reply_, options_.prepare_timeout);
+  if (!reply_.has_dem_prepared()) throw RunError("dem_adapter answered the checkpoint's reading with something else");
+  return reply_.dem_prepared();
+}
+
 void DemLink::state(v1::DemState& out, bool outlines) {
   v1::Request req;
   req.mutable_dem_state()->set_outlines(outlines);

@@ -100,6 +100,18 @@ void LbmLink::set_pressure(const std::string& region, double pressure_pa) {
   call("set_pressure", req, reply_);
 }
 
+void LbmLink::save_state(const std::string& path) {
+  v1::Request req;
+  req.mutable_save_state()->set_path(path);
+  call("checkpoint", req, reply_);
+}
+
+void LbmLink::load_state(const std::string& path) {
+  v1::Request req;
+  req.mutable_load_state()->set_path(path);
+  call("reading a checkpoint", req, reply_);
+}
+
 std::optional<std::string> LbmLink::shutdown() { return link_->shutdown(); }
 
 std::optional<std::string> LbmLink::ended() { return link_->ended(); }

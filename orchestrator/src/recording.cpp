@@ -89,6 +89,8 @@ void RunFolder::remove_previous_outputs() const {
                                 "liggghts.log",   kLiggghtsScriptCopy};
   std::error_code ec;
   for (const char* n : names) fs::remove(path(n), ec);
+  // A checkpoint of another run must not be resumed into this one.
+  for (const char* n : {"checkpoint", "checkpoint.new", "checkpoint.old"}) fs::remove_all(path(n), ec);
   // vtk/: only the ParaView files a run writes, then the folder if it is empty.
   const fs::path vtk = path("vtk");
   if (fs::is_directory(vtk, ec)) {
@@ -124,6 +126,35 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& co
     : out_(path, std::ios::trunc), columns_(columns.size()) {
   if (!out_) throw std::runtime_error("cannot write " + path);
   row_text(columns);
+}
+
+CsvWriter CsvWriter::continuing(const std::string& path, const std::vector<std::string>& columns,
+                                std::uint64_t bytes) {
+  std::string header;
+  for (std::size_t i = 0; i < columns.size(); ++i) header += (i ? "," : "") + columns[i];
+  header += '\n';
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  if (ec || size < bytes || bytes < header.size())
+    throw std::runtime_error(path + " is shorter than it was at the checkpoint (" + std::to_string(bytes) + " bytes)");
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string first(header.size(), '\0');
+    in.read(first.data(), static_cast<std::streamsize>(first.size()));
+    if (!in || first != header) throw std::runtime_error(path + " does not start with the expected columns");
+  }
+  fs::resize_file(path, bytes, ec);
+  if (ec) throw std::runtime_error("cannot cut " + path + " back to the checkpoint: " + ec.message());
+  CsvWriter w;
+  w.out_.open(path, std::ios::app);
+  if (!w.out_) throw std::runtime_error("cannot write " + path);
+  w.columns_ = columns.size();
+  return w;
+}
+
+std::uint64_t CsvWriter::bytes() {
+  out_.flush();
+  return static_cast<std::uint64_t>(out_.tellp());
 }
 
 void CsvWriter::row_text(const std::vector<std::string>& cells) {

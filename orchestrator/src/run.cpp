@@ -73,8 +73,43 @@ json versions(const std::string& server_version, const std::string& dem_version)
 
 }  // namespace
 
+namespace {
+
+// A resumed run's servers write their logs afresh: the logs of the sessions
+// before it are kept as NAME.1.log, NAME.2.log, ...
+void keep_previous_logs(const RunFolder& folder) {
+  for (const char* name : {"lbm_server", "dem_adapter"}) {
+    const fs::path log = folder.path(std::string(name) + ".log");
+    std::error_code ec;
+    if (!fs::exists(log, ec)) continue;
+    for (int k = 1; k < 10000; ++k) {
+      const fs::path kept = folder.path(std::string(name) + "." + std::to_string(k) + ".log");
+      if (fs::exists(kept, ec)) continue;
+      fs::rename(log, kept, ec);
+      break;
+    }
+  }
+}
+
+}  // namespace
+
 int run_command(const RunOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (o.resume) {
+    for (const auto& s : o.overrides) {
+      if (s.rfind("dem.threads=", 0) != 0 && s.rfind("lbm.threads=", 0) != 0)
+        return error_line("resume: --set " + s + ": only dem.threads and lbm.threads may change in a resumed run");
+    }
+    std::error_code ec;
+    if (!fs::exists(o.case_path, ec))
+      return error_line("resume: " + o.out_dir + " holds no case.yaml: it is not a run folder");
+    // A finished run has nothing left to run (its last checkpoint is a stage before its end).
+    if (const auto text = read_file((fs::path(o.out_dir) / "summary.json").string())) {
+      const json s = json::parse(*text, nullptr, /*allow_exceptions=*/false);
+      if (s.is_object() && s.value("status", "") == "ok")
+        return error_line("resume: the run in " + o.out_dir + " has finished (status ok in its summary.json)");
+    }
+  }
   auto loaded = try_load_case(o.case_path, o.overrides);
   if (!loaded.ok()) {
     for (const auto& d : loaded.diagnostics) std::cerr << d.to_string() << '\n';
@@ -82,6 +117,12 @@ int run_command(const RunOptions& o) {
   }
   Case c = std::move(*loaded.value);
   if (!o.out_dir.empty()) c.output.dir = o.out_dir;
+  if (o.resume && c.kind != Kind::sand_production)
+    return error_line("resume: " + o.out_dir + " holds a " + std::string(to_string(c.kind)) +
+                      " run; only sand_production runs write checkpoints");
+  if (o.resume && c.dem.backend != DemBackend::native)
+    return error_line("resume: the " + std::string(to_string(c.dem.backend)) +
+                      " backend cannot read checkpoints (native only)");
   if (c.kind != Kind::poiseuille && !uses_dem_only(c.kind) && !is_coupled(c.kind)) {
     return error_line("kind '" + std::string(to_string(c.kind)) + "' is not available in this version");
   }
@@ -104,16 +145,27 @@ int run_command(const RunOptions& o) {
   try {
     folder.emplace(output_dir_of(c));
     folder->claim();
-    folder->remove_previous_outputs();
-    std::vector<std::string> header{"bdl " + std::string(version()) + ": the case as run, from " + o.case_path +
-                                    " (defaults filled in, overrides applied)"};
-    for (const auto& s : o.overrides) header.push_back("--set " + s);
-    folder->write_file("case.yaml", emit_case_yaml(c, header));
-    if (liggghts) folder->write_file(kLiggghtsScriptCopy, liggghts->script);
+    if (o.resume) {
+      if (!checkpoint_dir(*folder))
+        throw std::runtime_error("resume: no checkpoint in " + folder->dir() +
+                                 " (a sand_production run writes one after every completed stage)");
+      // Sockets a killed run left behind would stop the servers binding.
+      std::error_code ec;
+      for (const char* sock : {"lbm.sock", "dem.sock"}) fs::remove(folder->path(sock), ec);
+      keep_previous_logs(*folder);
+    } else {
+      folder->remove_previous_outputs();
+      std::vector<std::string> header{"bdl " + std::string(version()) + ": the case as run, from " + o.case_path +
+                                      " (defaults filled in, overrides applied)"};
+      for (const auto& s : o.overrides) header.push_back("--set " + s);
+      folder->write_file("case.yaml", emit_case_yaml(c, header));
+      if (liggghts) folder->write_file(kLiggghtsScriptCopy, liggghts->script);
+    }
   } catch (const std::exception& e) {
     return error_line(e.what());
   }
-  spdlog::info("{} (kind {}): output in {}", c.name, to_string(c.kind), folder->dir());
+  spdlog::info("{} (kind {}): {} in {}", c.name, to_string(c.kind), o.resume ? "resuming the run" : "output",
+               folder->dir());
 
   json summary;
   summary["kind"] = std::string(to_string(c.kind));
@@ -220,6 +272,7 @@ int run_command(const RunOptions& o) {
         CoupledRunOptions co;
         co.terminal = stderr_is_terminal();
         co.exchange_timeout = exchange_timeout;
+        co.resume = o.resume;
         if (c.kind == Kind::sedimentation) {
           run_sedimentation(c, lbm, dem, *folder, summary, co);
         } else if (c.kind == Kind::sand_production) {

@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "bdl/orchestrator/biaxial.hpp"  // dem_config_of
+#include "bdl/orchestrator/commands.hpp"  // version, build_id
 #include "bdl/orchestrator/dem_link.hpp"
 #include "bdl/orchestrator/lbm_link.hpp"
 #include "bdl/orchestrator/progress.hpp"
@@ -16,6 +19,7 @@
 namespace bdl::orchestrator {
 
 namespace v1 = bdl::v1;
+namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
 std::string sanding_type(const std::vector<std::uint64_t>& per_segment) {
@@ -81,6 +85,47 @@ struct StageRecord {
   std::string type;
 };
 
+// run.json's layout; a resume refuses others.
+constexpr int kCheckpointFormat = 1;
+
+// The case as a checkpoint compares it: the thread counts do not change a
+// result, so a resumed run may use others, and the folder may have moved.
+std::string case_fingerprint(Case c) {
+  c.dem.threads = 1;
+  c.lbm.threads = 1;
+  c.output.dir.clear();
+  return emit_case_yaml(c);
+}
+
+json pvd_json(const PvdCollection::Entries& entries) {
+  json j = json::array();
+  for (const auto& [t, file] : entries) j.push_back({t, file});
+  return j;
+}
+
+PvdCollection::Entries pvd_entries(const json& j) {
+  PvdCollection::Entries out;
+  for (const auto& e : j) out.emplace_back(e.at(0).get<double>(), e.at(1).get<std::string>());
+  return out;
+}
+
+json read_checkpoint(const std::string& dir) {
+  std::ifstream in(fs::path(dir) / "run.json");
+  if (!in) throw RunError("cannot read " + (fs::path(dir) / "run.json").string());
+  std::stringstream text;
+  text << in.rdbuf();
+  json j;
+  try {
+    j = json::parse(text.str());
+  } catch (const json::exception& e) {
+    throw RunError((fs::path(dir) / "run.json").string() + " is damaged: " + e.what());
+  }
+  if (j.value("format", 0) != kCheckpointFormat)
+    throw RunError((fs::path(dir) / "run.json").string() + " is not a checkpoint this version reads (format " +
+                   std::to_string(j.value("format", 0)) + ")");
+  return j;
+}
+
 std::string snapshot_name(std::uint64_t cycle) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "fluid_%010llu.vti", static_cast<unsigned long long>(cycle));
@@ -89,6 +134,15 @@ std::string snapshot_name(std::uint64_t cycle) {
 
 }  // namespace
 
+std::optional<std::string> checkpoint_dir(const RunFolder& folder) {
+  for (const char* name : {"checkpoint", "checkpoint.old"}) {
+    const fs::path d = folder.path(name);
+    std::error_code ec;
+    if (fs::exists(d / "run.json", ec)) return d.string();
+  }
+  return std::nullopt;
+}
+
 void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder, json& summary,
                          const CoupledRunOptions& options) {
   const ScheduleParams& sch = c.schedule;
@@ -96,63 +150,112 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   if (sch.pressure_ramp_pa.empty()) throw RunError("schedule.pressure_ramp is empty");
   const double cavity_r = 0.5 * c.dem.specimen.cavity_diameter_m;
 
-  // ---- the specimen
+  // ---- the specimen: prepared, or read back from the checkpoint
   const v1::DemConfigured conf = dem.configure(dem_config_of(c));
-  v1::DemPrepare p;
-  p.mutable_ring()->set_outer_radius_m(c.dem.specimen.outer_radius_m);
-  p.mutable_ring()->set_cavity_diameter_m(c.dem.specimen.cavity_diameter_m);
-  p.mutable_ring()->set_balanced_load(c.dem.specimen.balanced_load);
-  p.mutable_ring()->set_drill_loose(c.dem.specimen.drill_loose);
-  p.mutable_compaction()->set_stress_pa(c.dem.specimen.compaction.stress_pa);
-  p.mutable_compaction()->set_friction(c.dem.specimen.compaction.friction);
-  p.mutable_compaction()->set_target_void_ratio(c.dem.specimen.compaction.target_void_ratio);
-  if (const auto& d = c.dem.specimen.compaction.local_damping) p.mutable_compaction()->set_local_damping(*d);
-  p.set_bond(c.dem.bond.has_value());
-  p.set_drill(true);
-  spdlog::info("preparing a ring of {} grains (compaction at {} Pa, target void ratio {}{}), cavity {} m", conf.grains(),
-               c.dem.specimen.compaction.stress_pa, c.dem.specimen.compaction.target_void_ratio,
-               c.dem.bond ? ", bonded" : ", unbonded", c.dem.specimen.cavity_diameter_m);
-  const v1::DemPrepared prep = dem.prepare(p);
-  const std::uint64_t after_drilling = prep.grains();
-  json specimen;
-  specimen["grains_placed"] = conf.grains();
-  specimen["grains_after_drilling"] = after_drilling;
-  specimen["drilled"] = prep.drilled();
-  specimen["cavity_diameter_m"] = c.dem.specimen.cavity_diameter_m;
-  specimen["balanced_load"] = c.dem.specimen.balanced_load;
-  specimen["drill_loose"] = c.dem.specimen.drill_loose;
-  specimen["grains_drilled_loose"] = prep.drilled_loose();
-  specimen["bond_model"] = c.dem.bond ? json(std::string(to_string(c.dem.bond->model))) : json(nullptr);
-  specimen["void_ratio"] = prep.void_ratio();
-  specimen["void_ratio_within_tolerance"] = prep.within_tolerance();
-  specimen["radius_m"] = prep.radius_m();
-  specimen["outline"] = {{"reach_min_m", prep.outline_reach_min_m()},
-                         {"reach_max_m", prep.outline_reach_max_m()},
-                         {"fourfold", prep.outline_fourfold()}};
-  specimen["bonds"] = prep.bonds();
-  specimen["bonds_intact_after_drilling"] = prep.bonds_intact();
-  specimen["preparation_cycles"] = prep.cycles();
-  specimen["preparation_wall_time_s"] = prep.wall_time_s();
-  summary["specimen"] = specimen;
-  spdlog::info("ring: radius {:.4g} m (outer reach {:.4g}-{:.4g} m, diagonals over axes {:.3f}), void ratio {:.4f}, "
-               "{} grains after drilling ({} drilled), {} bonds, {:.1f} s",
-               prep.radius_m(), prep.outline_reach_min_m(), prep.outline_reach_max_m(), prep.outline_fourfold(),
-               prep.void_ratio(), after_drilling, prep.drilled(), prep.bonds(), prep.wall_time_s());
+  json ck;             // the checkpoint's run.json (resume)
+  std::string ck_dir;  // and its folder
+  std::uint64_t after_drilling = 0;
+  double radius_m = 0, dt_dem0 = 0;
+  if (options.resume) {
+    const auto d = checkpoint_dir(folder);
+    if (!d) throw RunError("no checkpoint in " + folder.dir() + " (one is written after every completed stage)");
+    ck_dir = fs::absolute(*d).string();
+    ck = read_checkpoint(ck_dir);
+    if (ck.at("case").get<std::string>() != case_fingerprint(c))
+      throw RunError(folder.path("case.yaml") + " is not the case the checkpoint was written for (only dem.threads "
+                     "and lbm.threads may change)");
+    if (ck.at("build").get<std::string>() != build_id())
+      spdlog::warn("the checkpoint was written by build {}, this is {}: the run goes on, but not necessarily to the "
+                   "digit as it would have",
+                   ck.at("build").get<std::string>(), build_id());
+    const v1::DemPrepared back = dem.load_state((fs::path(ck_dir) / "dem.state").string());
+    after_drilling = ck.at("after_drilling").get<std::uint64_t>();
+    radius_m = ck.at("radius_m").get<double>();
+    dt_dem0 = back.dt_dem0_s();
+    if (back.grains() != ck.at("grains_now").get<std::uint64_t>())
+      throw RunError("dem_adapter read " + std::to_string(back.grains()) + " grains from the checkpoint, run.json says " +
+                     std::to_string(ck.at("grains_now").get<std::uint64_t>()));
+    // The summary as of the checkpoint; run_command's own keys (status, versions, wall time) stay this process's.
+    for (const auto& [key, value] : ck.at("summary").items())
+      if (key != "status" && key != "error" && key != "wall_time_s" && key != "versions") summary[key] = value;
+    spdlog::info("resuming from {} after stage {} of {} (cycle {}): {} grains, {} produced", ck_dir,
+                 ck.at("next_stage").get<std::size_t>(), c.schedule.confining_stress_pa.size(),
+                 ck.at("cycle").get<std::uint64_t>(), back.grains(), ck.at("produced_total").get<std::uint64_t>());
+  } else {
+    v1::DemPrepare p;
+    p.mutable_ring()->set_outer_radius_m(c.dem.specimen.outer_radius_m);
+    p.mutable_ring()->set_cavity_diameter_m(c.dem.specimen.cavity_diameter_m);
+    p.mutable_ring()->set_balanced_load(c.dem.specimen.balanced_load);
+    p.mutable_ring()->set_drill_loose(c.dem.specimen.drill_loose);
+    p.mutable_compaction()->set_stress_pa(c.dem.specimen.compaction.stress_pa);
+    p.mutable_compaction()->set_friction(c.dem.specimen.compaction.friction);
+    p.mutable_compaction()->set_target_void_ratio(c.dem.specimen.compaction.target_void_ratio);
+    if (const auto& d = c.dem.specimen.compaction.local_damping) p.mutable_compaction()->set_local_damping(*d);
+    p.set_bond(c.dem.bond.has_value());
+    p.set_drill(true);
+    spdlog::info("preparing a ring of {} grains (compaction at {} Pa, target void ratio {}{}), cavity {} m", conf.grains(),
+                 c.dem.specimen.compaction.stress_pa, c.dem.specimen.compaction.target_void_ratio,
+                 c.dem.bond ? ", bonded" : ", unbonded", c.dem.specimen.cavity_diameter_m);
+    const v1::DemPrepared prep = dem.prepare(p);
+    after_drilling = prep.grains();
+    radius_m = prep.radius_m();
+    dt_dem0 = prep.dt_dem0_s();
+    json specimen;
+    specimen["grains_placed"] = conf.grains();
+    specimen["grains_after_drilling"] = after_drilling;
+    specimen["drilled"] = prep.drilled();
+    specimen["cavity_diameter_m"] = c.dem.specimen.cavity_diameter_m;
+    specimen["balanced_load"] = c.dem.specimen.balanced_load;
+    specimen["drill_loose"] = c.dem.specimen.drill_loose;
+    specimen["grains_drilled_loose"] = prep.drilled_loose();
+    specimen["bond_model"] = c.dem.bond ? json(std::string(to_string(c.dem.bond->model))) : json(nullptr);
+    specimen["void_ratio"] = prep.void_ratio();
+    specimen["void_ratio_within_tolerance"] = prep.within_tolerance();
+    specimen["radius_m"] = prep.radius_m();
+    specimen["outline"] = {{"reach_min_m", prep.outline_reach_min_m()},
+                           {"reach_max_m", prep.outline_reach_max_m()},
+                           {"fourfold", prep.outline_fourfold()}};
+    specimen["bonds"] = prep.bonds();
+    specimen["bonds_intact_after_drilling"] = prep.bonds_intact();
+    specimen["preparation_cycles"] = prep.cycles();
+    specimen["preparation_wall_time_s"] = prep.wall_time_s();
+    summary["specimen"] = specimen;
+    spdlog::info("ring: radius {:.4g} m (outer reach {:.4g}-{:.4g} m, diagonals over axes {:.3f}), void ratio {:.4f}, "
+                 "{} grains after drilling ({} drilled), {} bonds, {:.1f} s",
+                 prep.radius_m(), prep.outline_reach_min_m(), prep.outline_reach_max_m(), prep.outline_fourfold(),
+                 prep.void_ratio(), after_drilling, prep.drilled(), prep.bonds(), prep.wall_time_s());
+  }
 
   // ---- the fluid around it, and the coupling
-  const v1::ConfigureReply lconf = lbm.configure(ring_lbm_config(c, prep.radius_m(), cavity_r));
+  const v1::ConfigureReply lconf = lbm.configure(ring_lbm_config(c, radius_m, cavity_r));
   const v1::DemCoupled coupled = dem.couple(lbm.endpoint(), lconf.dt_s(), options.exchange_timeout);
   const std::uint32_t n_sub = coupled.sub_steps();
-  json numerics = coupled_numerics(c, lconf, coupled, prep.dt_dem0_s());
-  summary["numerics"] = numerics;
+  if (options.resume) {
+    if (n_sub != ck.at("n_sub").get<std::uint32_t>())
+      throw RunError("the coupling gives n_sub = " + std::to_string(n_sub) + ", the checkpoint's run had " +
+                     std::to_string(ck.at("n_sub").get<std::uint32_t>()));
+    lbm.load_state((fs::path(ck_dir) / "lbm.state").string());
+  } else {
+    summary["numerics"] = coupled_numerics(c, lconf, coupled, dt_dem0);
+  }
   spdlog::info("lattice {} x {}, h = {} m, tau = {}, dt_lb = {:.4e} s; n_sub = {}, dt_dem = {:.4e} s", lconf.nx(),
                lconf.ny(), c.lbm.spacing_m, c.lbm.tau, lconf.dt_s(), n_sub, coupled.dt_dem_s());
 
-  CsvWriter timeseries(folder.path("timeseries.csv"), timeseries_columns());
-  CsvWriter events(folder.path("events.csv"), events_columns());
+  // A resumed run's files are cut back to the checkpoint: the rows after it
+  // come again, from the same state.
+  CsvWriter timeseries = options.resume ? CsvWriter::continuing(folder.path("timeseries.csv"), timeseries_columns(),
+                                                                ck.at("timeseries_bytes").get<std::uint64_t>())
+                                        : CsvWriter(folder.path("timeseries.csv"), timeseries_columns());
+  CsvWriter events = options.resume ? CsvWriter::continuing(folder.path("events.csv"), events_columns(),
+                                                            ck.at("events_bytes").get<std::uint64_t>())
+                                    : CsvWriter(folder.path("events.csv"), events_columns());
   std::filesystem::create_directories(folder.path("vtk"));
   PvdCollection pvd(folder.path("vtk/fluid.pvd"));
   ParticleSnapshots particles(folder, c.output.snapshot_every);
+  if (options.resume) {
+    pvd.restore(pvd_entries(ck.at("fluid_pvd")));
+    particles.restore(ck.at("particles_next").get<std::uint64_t>(), pvd_entries(ck.at("particles_pvd")));
+  }
   v1::DemState snapshot;
 
   const std::size_t segments = sch.pressure_ramp_pa.size();
@@ -163,13 +266,15 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
 
   Progress progress(options.terminal, options.log_interval_s);
   const auto t0 = std::chrono::steady_clock::now();
+  // The wall time of the sessions before a resume, for the time per million cycles.
+  const double wall_before = options.resume ? ck.at("wall_s").get<double>() : 0.0;
   std::uint64_t produced_total = 0, done = 0;
   // DEM cycles as dem_adapter counts them (from the start of the
   // preparation); a coupled run rounds each request up to whole exchanges.
   std::uint64_t cycle_now = dem.status().cycle(), next_snapshot = cycle_now;
   double max_mach = 0;
   std::optional<double> initiation, catastrophic;
-  std::vector<StageRecord> stages;
+  json stages = json::array();  // stage_json of each completed stage
   v1::DemState state;
   v1::FieldReply field;
   std::vector<std::uint32_t> inside;
@@ -193,8 +298,6 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   // `ask_dem`: count the grains again (not after a signal, when the peers
   // may be gone or still busy with the interrupted request).
   const auto publish = [&](bool ask_dem = true) {
-    json js = json::array();
-    for (const auto& st : stages) js.push_back(stage_json(st));
     summary["initiation_stress"] = initiation ? json(*initiation) : json(nullptr);
     summary["catastrophic_stress"] = catastrophic ? json(*catastrophic) : json(nullptr);
     summary["produced_total"] = produced_total;
@@ -204,19 +307,94 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       grains_now = static_cast<std::uint64_t>(state.id_size());
     }
     summary["grains_remaining"] = grains_now;
-    summary["stages"] = js;
+    summary["stages"] = stages;
   };
   // How far the run got, for a finished run and a failed or interrupted one.
   const auto record_totals = [&] {
     summary["cycles"] = done;
     summary["steps"] = cycle_now;  // DEM cycles so far, preparation included (as biaxial and ucs)
     summary["numerics"]["max_mach"] = max_mach;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary["wall_time_per_million_cycles_s"] = done > 0 ? wall / (static_cast<double>(done) / 1e6) : 0.0;
   };
   double previous_sigma = c.dem.specimen.compaction.stress_pa;
   std::uint64_t last_row = 0;
   bool mach_warned = false;
+  std::size_t first_stage = 0;
+  if (options.resume) {
+    first_stage = ck.at("next_stage").get<std::size_t>();
+    if (first_stage >= sch.confining_stress_pa.size())
+      throw RunError("the checkpoint's run had no stage left (it was written after stage " +
+                     std::to_string(first_stage) + " of " + std::to_string(sch.confining_stress_pa.size()) + ")");
+    if (cycle_now != ck.at("cycle").get<std::uint64_t>())
+      throw RunError("dem_adapter is at cycle " + std::to_string(cycle_now) + " after reading the checkpoint, run.json says " +
+                     std::to_string(ck.at("cycle").get<std::uint64_t>()));
+    produced_total = ck.at("produced_total").get<std::uint64_t>();
+    done = ck.at("cycles").get<std::uint64_t>();
+    next_snapshot = ck.at("next_snapshot").get<std::uint64_t>();
+    max_mach = ck.at("max_mach").get<double>();
+    if (!ck.at("initiation").is_null()) initiation = ck.at("initiation").get<double>();
+    if (!ck.at("catastrophic").is_null()) catastrophic = ck.at("catastrophic").get<double>();
+    stages = ck.at("stages");
+    grains_now = ck.at("grains_now").get<std::uint64_t>();
+    previous_sigma = ck.at("previous_sigma").get<double>();
+    last_row = ck.at("last_row").get<std::uint64_t>();
+    mach_warned = ck.at("mach_warned").get<bool>();
+    summary["resumed"].push_back({{"after_stage", first_stage}, {"cycle", cycle_now}});
+  }
+  // Both solvers' states and this loop's, after a completed stage
+  // (sand_production.hpp, "Checkpoints").
+  const auto write_checkpoint = [&](std::size_t next_stage) {
+    const auto w0 = std::chrono::steady_clock::now();
+    const fs::path fresh = fs::absolute(folder.path("checkpoint.new"));
+    fs::remove_all(fresh);
+    fs::create_directories(fresh);
+    dem.save_state((fresh / "dem.state").string());
+    lbm.save_state((fresh / "lbm.state").string());
+    json j;
+    j["format"] = kCheckpointFormat;
+    j["bdl"] = version();
+    j["build"] = build_id();
+    j["case"] = case_fingerprint(c);
+    j["next_stage"] = next_stage;
+    j["cycle"] = cycle_now;
+    j["cycles"] = done;
+    j["n_sub"] = n_sub;
+    j["after_drilling"] = after_drilling;
+    j["radius_m"] = radius_m;
+    j["grains_now"] = grains_now;
+    j["produced_total"] = produced_total;
+    j["next_snapshot"] = next_snapshot;
+    j["max_mach"] = max_mach;
+    j["initiation"] = initiation ? json(*initiation) : json(nullptr);
+    j["catastrophic"] = catastrophic ? json(*catastrophic) : json(nullptr);
+    j["stages"] = stages;
+    j["previous_sigma"] = previous_sigma;
+    j["last_row"] = last_row;
+    j["mach_warned"] = mach_warned;
+    j["timeseries_bytes"] = timeseries.bytes();
+    j["events_bytes"] = events.bytes();
+    j["fluid_pvd"] = pvd_json(pvd.entries());
+    j["particles_next"] = particles.next_due();
+    j["particles_pvd"] = pvd_json(particles.entries());
+    j["wall_s"] = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    j["summary"] = summary;
+    {
+      std::ofstream out(fresh / "run.json", std::ios::trunc);
+      out << j.dump(2) << '\n';
+      out.flush();
+      if (!out) throw RunError("cannot write " + (fresh / "run.json").string());
+    }
+    // Swapped in whole: a run killed here leaves checkpoint/ or checkpoint.old/.
+    const fs::path current = folder.path("checkpoint"), old = folder.path("checkpoint.old");
+    fs::remove_all(old);
+    if (fs::exists(current)) fs::rename(current, old);
+    fs::rename(fresh, current);
+    fs::remove_all(old);
+    summary["checkpoint"] = {{"after_stage", next_stage}, {"cycle", cycle_now}};
+    spdlog::info("checkpoint after stage {} at cycle {} in {} ({:.1f} s)", next_stage, cycle_now, current.string(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count());
+  };
   bool mach_stop = false;  // the flow passed Mach 0.3 after the ring had turned catastrophic
   // Set when the lattice cannot carry the flow: the run records the state it
   // failed in (a last row, snapshots, the interrupted stage, the numerics)
@@ -226,7 +404,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   const auto past_fraction = [&] {
     return static_cast<double>(produced_total) > cat.produced_fraction * static_cast<double>(after_drilling);
   };
-  for (std::size_t s = 0; s < sch.confining_stress_pa.size(); ++s) {
+  for (std::size_t s = first_stage; s < sch.confining_stress_pa.size(); ++s) {
     const double sigma = sch.confining_stress_pa[s];
     v1::DemLoad load;
     load.set_kind(v1::DemLoad::KIND_RING_STRESS);
@@ -410,7 +588,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     const bool cat_now = stop_now ||
                          past_fraction() ||
                          st.relaxation > cat.stress_relaxation;
-    stages.push_back(st);
+    stages.push_back(stage_json(st));
     publish();
     if (cat_now && !catastrophic) {
       catastrophic = sigma;
@@ -419,6 +597,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       if (sch.stop_at_catastrophic) break;
     }
     if (mach_stop) break;
+    if (s + 1 < sch.confining_stress_pa.size()) write_checkpoint(s + 1);
   }
   progress.done();
 

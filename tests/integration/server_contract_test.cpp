@@ -2,7 +2,8 @@
 // each server executable (lbm_server, dem_adapter): it answers Hello with
 // its role, refuses another protocol version, answers a malformed frame with
 // an Error and goes on serving, refuses requests meant for another role,
-// times out by name once dead, and exits 0 on SIGTERM.
+// refuses a checkpoint before it is configured, times out by name once
+// dead, and exits 0 on SIGTERM.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -82,6 +83,33 @@ TEST_P(ServerContract, RequestForTheOtherRoleIsRefusedClearly) {
   } catch (const protocol::RemoteError& e) {
     EXPECT_NE(e.code(), v1::Error::CODE_MALFORMED) << e.what();  // it decoded; it is just not ours
     EXPECT_NE(std::string(e.what()).find(GetParam().name), std::string::npos) << e.what();
+  }
+}
+
+// Checkpoints (bdl.proto SaveState / LoadState) need a configured solver:
+// before it, both are refused as out of order, naming the server; the
+// round trips themselves are the solvers' unit tests and the orchestrator's
+// resume test.
+TEST_P(ServerContract, ACheckpointBeforeTheConfigurationIsRefusedClearly) {
+  auto server = start();
+  protocol::Context ctx;
+  protocol::Client client(ctx, server.endpoint(), options());
+  test::connect(client, GetParam().role);
+  for (const bool save : {true, false}) {
+    v1::Request req;
+    if (save) {
+      req.mutable_save_state()->set_path("/nonexistent/state");
+    } else {
+      req.mutable_load_state()->set_path("/nonexistent/state");
+    }
+    v1::Reply rep;
+    try {
+      client.call(req, rep);
+      FAIL() << "expected an error reply";
+    } catch (const protocol::RemoteError& e) {
+      EXPECT_EQ(e.code(), v1::Error::CODE_BAD_STATE) << e.what();
+      EXPECT_NE(std::string(e.what()).find(GetParam().name), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -569,4 +569,79 @@ Status NativeBackend::status() {
   return s;
 }
 
+namespace {
+constexpr const char* kBackendTag = "bdl::dem_adapter::NativeBackend";
+constexpr std::uint32_t kBackendFormat = 1;
+
+// The backend's own fields, in the checkpoint's order (the World and the
+// ring boundary are written by their own save()). Self is const when writing.
+template <class Self, class A>
+void visit_backend(Self& m, A& a) {
+  a(m.dt0);
+  a(m.mean_diameter);
+  a(m.kind);
+  a(m.walls);
+  a(m.cavity_radius);
+  a(m.last_dt);
+  for (auto* v : {&m.boundary_fx, &m.boundary_fy, &m.hydro_fx, &m.hydro_fy, &m.hydro_t}) a(*v);
+  a(m.reloaded_at);
+  a(m.reload_due);
+  a(m.ring_stress);
+  a(m.bonds_made);
+  a(m.bonds_broken);
+  a(m.absorbed);
+  a(m.r_sum);
+  a(m.r_count);
+  a(m.reported);
+}
+}  // namespace
+
+void NativeBackend::save(archive::Writer& out) const {
+  const Impl& m = *impl_;
+  (void)m.need_world();
+  out(std::string(kBackendTag));
+  out(kBackendFormat);
+  visit_backend(m, out);
+  out(m.ring.has_value());
+  if (m.ring) m.ring->save(out);
+  m.world->save(out);
+}
+
+Prepared NativeBackend::load(archive::Reader& in) {
+  Impl& m = *impl_;
+  const Config& c = m.need_config();
+  std::string tag;
+  std::uint32_t format = 0;
+  in(tag);
+  in(format);
+  if (tag != kBackendTag || format != kBackendFormat)
+    throw archive::Error(in.path().string() + ": not a native DEM checkpoint of this build ('" + tag + "', format " +
+                         std::to_string(format) + ")");
+  // Read aside: the current specimen stays if the file is refused.
+  Impl n;
+  n.config = c;
+  visit_backend(n, in);
+  bool has_ring = false;
+  in(has_ring);
+  if (has_ring) n.ring.emplace(dem::RingBoundary::load(in));
+  n.world = std::make_unique<dem::World>(dem::World::load(in));
+  in.finish();
+  n.world->set_threads(std::max(1, c.threads));  // the threads do not change the results
+  if (n.dt0 != m.dt0)
+    throw archive::Error(in.path().string() + ": written for a DEM time step of " + std::to_string(n.dt0) +
+                         " s, configured " + std::to_string(m.dt0) + " s: another configuration");
+  if (n.kind == SpecimenKind::ring && !n.ring) throw archive::Error(in.path().string() + ": a ring without its boundary");
+  if (n.absorbed > n.world->events().size() || n.reported > n.world->events().size())
+    throw archive::Error(in.path().string() + ": event counts beyond the events");
+  Prepared out;
+  out.grains = n.world->size();
+  out.dt_dem0 = n.dt0;
+  out.cycles = n.world->cycle();
+  out.bonds_intact = n.world->bonds_intact();
+  out.settled = true;
+  out.within_tolerance = true;
+  m = std::move(n);
+  return out;
+}
+
 }  // namespace bdl::dem_adapter

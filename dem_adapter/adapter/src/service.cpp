@@ -37,7 +37,21 @@ auto guarded(F&& f) {
     throw RequestError(Error::CODE_INVALID_ARGUMENT, e.what());
   } catch (const std::out_of_range& e) {
     throw RequestError(Error::CODE_INVALID_ARGUMENT, e.what());
+  } catch (const archive::Error& e) {
+    throw RequestError(Error::CODE_INVALID_ARGUMENT, std::string("dem_adapter: ") + e.what());
   }
+}
+
+constexpr const char* kStateTag = "bdl dem_adapter state";
+constexpr std::uint32_t kStateFormat = 1;
+
+// The configuration a checkpoint must be read back into: the threads do not
+// change a result, and the LIGGGHTS log may go elsewhere.
+std::string fingerprint(const v1::DemConfig& config) {
+  v1::DemConfig c = config;
+  c.clear_threads();
+  c.mutable_liggghts()->clear_log_path();
+  return c.SerializeAsString();
 }
 
 const char* shape_name(const ParticleSpec& p) {
@@ -233,6 +247,8 @@ bool Service::handle(const v1::Request& request, v1::Reply& reply) {
     case R::kDemState: state(request.dem_state().outlines(), reply); return true;
     case R::kRemoveGrains: remove(request.remove_grains(), reply); return true;
     case R::kCoupleDem: couple(request.couple_dem(), reply); return true;
+    case R::kSaveState: save_state(request.save_state().path(), reply); return true;
+    case R::kLoadState: load_state(request.load_state().path(), reply); return true;
     case R::kShutdown:
       reply.mutable_ack();
       spdlog::info("shutdown requested");
@@ -253,6 +269,7 @@ bool Service::handle(const v1::Request& request, v1::Reply& reply) {
 void Service::configure(const v1::DemConfig& wire, v1::Reply& reply) {
   const Config c = config_from_wire(wire);
   const Configured r = guarded([&] { return backend_->configure(c); });
+  configured_ = fingerprint(wire);
   spdlog::info("configure ({} backend): {} grains, {}{}, diameters {:.4g}-{:.4g} m, depth {:.4g} m, seed {}, {} thread(s)",
                backend_->name(), r.grains, shape_name(c.particles),
                c.particles.kind == ShapeKind::polygon ? " of " + std::to_string(c.particles.sides) + " sides" : std::string{},
@@ -325,6 +342,40 @@ void Service::prepare(const v1::DemPrepare& wire, v1::Reply& reply) {
   out->set_dt_dem0_s(r.dt_dem0);
   out->set_bonds_intact(static_cast<std::uint32_t>(r.bonds_intact));
   out->set_drilled_loose(static_cast<std::uint32_t>(r.drilled_loose));
+}
+
+void Service::save_state(const std::string& path, v1::Reply& reply) {
+  if (dt_dem0_ <= 0) throw RequestError(Error::CODE_BAD_STATE, "dem_adapter: no specimen yet (send DemPrepare first)");
+  if (path.empty()) invalid("dem_adapter: SaveState.path is empty");
+  guarded([&] {
+    archive::Writer out(path, kStateTag, kStateFormat);
+    out(configured_);
+    backend_->save(out);
+    out.commit();
+    return 0;
+  });
+  spdlog::info("state written to {}", path);
+  reply.mutable_ack();
+}
+
+void Service::load_state(const std::string& path, v1::Reply& reply) {
+  if (configured_.empty()) throw RequestError(Error::CODE_BAD_STATE, "dem_adapter: not configured yet (send DemConfig first)");
+  const Prepared r = guarded([&] {
+    archive::Reader in(path, kStateTag, kStateFormat);
+    std::string written_for;
+    in(written_for);
+    if (written_for != configured_)
+      throw archive::Error(path + " was written by a DEM configured otherwise (DemConfig differs)");
+    return backend_->load(in);
+  });
+  dt_dem0_ = r.dt_dem0;
+  coupling_.reset();  // DemCouple registers the grains read back
+  spdlog::info("state read from {}: {} grains at cycle {}, {} bonds intact", path, r.grains, r.cycles, r.bonds_intact);
+  auto* out = reply.mutable_dem_prepared();
+  out->set_grains(static_cast<std::uint32_t>(r.grains));
+  out->set_dt_dem0_s(r.dt_dem0);
+  out->set_cycles(r.cycles);
+  out->set_bonds_intact(static_cast<std::uint32_t>(r.bonds_intact));
 }
 
 void Service::run(const v1::DemRun& wire, v1::Reply& reply) {

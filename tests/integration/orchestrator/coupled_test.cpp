@@ -5,6 +5,8 @@
 // are kept and no process is left; a wrong endpoint and a foreign protocol
 // version each give one line. The physics is the validation suite's
 // (validation.sedimentation.*); the case here is the coarse sedimentation.
+// A small sand production run stopped by SIGTERM and resumed from its
+// checkpoint writes what the run never stopped writes, to the digit.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -12,6 +14,8 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -270,6 +274,100 @@ TEST(Coupled, AForeignProtocolVersionGivesOneLine) {
   EXPECT_NE(err.find("protocol version " + std::to_string(protocol::kProtocolVersion + 1)), std::string::npos)
       << err;
   EXPECT_TRUE(processes_mentioning(out.string()).empty());
+}
+
+// A ring of 200 grains, three short stress levels: about 10 s in all.
+std::string small_ring_case() {
+  return quote((kSource / "cases/ci/sand_production.yaml").string()) +
+         " --set schedule.cycles_per_stage=6000 --set 'schedule.confining_stress=[50e3, 100e3, 150e3]'"
+         " --set dem.particles.count=200 --set dem.specimen.outer_radius=0.02"
+         " --set dem.specimen.cavity_diameter=0.006";
+}
+
+// The first line where two files differ ("" when they are the same).
+std::string first_difference(const fs::path& a, const fs::path& b) {
+  std::istringstream x(slurp(a)), y(slurp(b));
+  std::string lx, ly;
+  for (int line = 1;; ++line) {
+    const bool gx = static_cast<bool>(std::getline(x, lx)), gy = static_cast<bool>(std::getline(y, ly));
+    if (!gx && !gy) return "";
+    if (gx != gy || lx != ly)
+      return a.filename().string() + " line " + std::to_string(line) + ": '" + (gx ? lx : "(end)") + "' against '" +
+             (gy ? ly : "(end)") + "'";
+  }
+}
+
+int finish(ChildProcess& orch) {
+  const auto st = orch.wait_for(180s);
+  if (!st) {
+    orch.send_signal(SIGKILL);
+    return -1;
+  }
+  return st->code;
+}
+
+// sand_production.hpp, "Checkpoints": stopped in its second stage (SIGTERM,
+// as a batch queue's time limit sends), the run resumes from the checkpoint
+// after its first and writes timeseries.csv, events.csv and the summary's
+// stages as the run that was never stopped did, byte for byte; the logs of
+// the first session are kept. A finished run, a folder without a run, a
+// changed case and an override of anything but the threads are refused with
+// one line.
+TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
+  TempDir tmp;
+  const fs::path whole = tmp.path() / "whole", cut = tmp.path() / "cut";
+  {
+    auto orch = start_orchestrator(tmp.path(), "run " + small_ring_case() + " --out " + quote(whole.string()));
+    ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
+  }
+  ASSERT_EQ(summary(whole)["stages"].size(), 3u);
+  {
+    auto orch = start_orchestrator(tmp.path(), "run " + small_ring_case() + " --out " + quote(cut.string()));
+    for (int k = 0; k < 3000 && !fs::exists(cut / "checkpoint" / "run.json"); ++k) std::this_thread::sleep_for(20ms);
+    ASSERT_TRUE(fs::exists(cut / "checkpoint" / "run.json"));
+    std::this_thread::sleep_for(300ms);  // into the second stage
+    orch.send_signal(SIGTERM);
+    ASSERT_EQ(finish(orch), 128 + SIGTERM) << slurp(tmp.path() / "stderr.txt");
+  }
+  EXPECT_EQ(summary(cut)["status"], "failed");
+  ASSERT_LT(rows(cut / "timeseries.csv"), rows(whole / "timeseries.csv")) << "the run was not cut short";
+  {
+    auto orch = start_orchestrator(tmp.path(), "resume " + quote(cut.string()) + " --set dem.threads=2");
+    ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
+  }
+  EXPECT_EQ(first_difference(whole / "timeseries.csv", cut / "timeseries.csv"), "");
+  EXPECT_EQ(first_difference(whole / "events.csv", cut / "events.csv"), "");
+  const auto a = summary(whole), b = summary(cut);
+  EXPECT_EQ(b["status"], "ok");
+  for (const char* key : {"stages", "produced_total", "grains_remaining", "initiation_stress", "catastrophic_stress",
+                          "cycles", "steps", "numerics"})
+    EXPECT_EQ(a[key], b[key]) << key;
+  ASSERT_EQ(b["resumed"].size(), 1u);
+  EXPECT_GE(b["resumed"][0]["after_stage"].get<int>(), 1);
+  EXPECT_TRUE(fs::exists(cut / "dem_adapter.1.log"));
+  EXPECT_TRUE(processes_mentioning(cut.string()).empty());
+
+  const auto refused = [&](const std::string& args, const std::string& says) {
+    auto orch = start_orchestrator(tmp.path(), args);
+    EXPECT_EQ(finish(orch), 1) << args;
+    const std::string err = slurp(tmp.path() / "stderr.txt");
+    EXPECT_NE(err.find(says), std::string::npos) << args << ": " << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << ": " << err;
+  };
+  refused("resume " + quote(whole.string()), "has finished");
+  refused("resume " + quote(tmp.path().string()), "holds no case.yaml");
+  refused("resume " + quote(cut.string()) + " --set lbm.tau=0.6", "only dem.threads and lbm.threads");
+  // The case in the folder edited after the checkpoint.
+  fs::copy(cut, tmp.path() / "edited", fs::copy_options::recursive);
+  {
+    std::string text = slurp(tmp.path() / "edited" / "case.yaml");
+    const auto at = text.find("cycles_per_stage: 6000");
+    ASSERT_NE(at, std::string::npos) << text;
+    text.replace(at, 22, "cycles_per_stage: 7000");
+    std::ofstream(tmp.path() / "edited" / "case.yaml") << text;
+    std::ofstream(tmp.path() / "edited" / "summary.json") << "{\"status\": \"failed\"}\n";
+  }
+  refused("resume " + quote((tmp.path() / "edited").string()), "is not the case the checkpoint was written for");
 }
 
 }  // namespace

@@ -2,8 +2,8 @@
 // the backend names, dt_dem0 of a single disc, a vertex-list rectangle under
 // servo and velocity walls, bond breaks of a drilled ring reported once each
 // with consistent counts, zones and broken-bond fractions, a refused prepare
-// that keeps the previous specimen, and two identical runs giving identical
-// states.
+// that keeps the previous specimen, two identical runs giving identical
+// states, and a checkpoint read back running on to the bit.
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
 
@@ -304,6 +304,47 @@ TEST(AdapterService, SameRequestsGiveBitIdenticalStates) {
   ASSERT_EQ(a.id_size(), b.id_size());
   ASSERT_GT(a.id_size(), 0);
   EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());
+}
+
+// SaveState / LoadState: a drilled, bonded ring written mid-run (bonds
+// breaking, boundary grains detected 250 cycles before) and read into a
+// fresh service configured alike (on two threads) runs on as the one that
+// wrote it: the same status, break events and state, to the bit; the events
+// handed out before the save are not handed out again. A service configured
+// otherwise, and a file that is not a checkpoint, are refused.
+TEST(AdapterService, ACheckpointReadBackRunsOnToTheBit) {
+  const std::string path = testing::TempDir() + "adapter_service_checkpoint.state";
+  Fixture a;
+  a.configure(config(150, 50));
+  a.prepare(ring(true, true));
+  a.run(750, ring_stress(12.5e3));
+  v1::Request save;
+  save.mutable_save_state()->set_path(path);
+  ASSERT_TRUE(a.send(save).has_ack());
+  const auto sa = a.run(1250, ring_stress(12.5e3)).dem_status();
+  ASSERT_GT(sa.event_cycle_size(), 0) << "no bond broke after the save: the events are not tested";
+  const auto xa = a.state().dem_state();
+
+  Fixture b;
+  v1::DemConfig two = config(150, 50);
+  two.set_threads(2);
+  b.configure(two);
+  v1::Request load;
+  load.mutable_load_state()->set_path(path);
+  const auto back = b.send(load).dem_prepared();
+  EXPECT_EQ(back.grains(), static_cast<std::uint32_t>(xa.id_size()));
+  const auto sb = b.run(1250, ring_stress(12.5e3)).dem_status();
+  EXPECT_EQ(sa.SerializeAsString(), sb.SerializeAsString());
+  EXPECT_EQ(xa.SerializeAsString(), b.state().dem_state().SerializeAsString());
+
+  Fixture c;
+  c.configure(config(150, 60));
+  EXPECT_THROW(c.send(load), RequestError);
+  Fixture d;
+  d.configure(config(150, 50));
+  v1::Request not_one;
+  not_one.mutable_load_state()->set_path(path + ".missing");
+  EXPECT_THROW(d.send(not_one), RequestError);
 }
 
 // dem.bond.model and dem.specimen.balanced_load reach the DEM: the same

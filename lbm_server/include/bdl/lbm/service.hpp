@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "bdl/lbm/solver.hpp"
 #include "bdl/v1/bdl.pb.h"
@@ -27,11 +28,15 @@ class Service {
   void step(const v1::ParticleBatch& batch, v1::Reply& reply);
   void advance(const v1::Advance& advance, v1::Reply& reply);
   void field(v1::Reply& reply);
+  void save_state(const std::string& path, v1::Reply& reply);
+  void load_state(const std::string& path, v1::Reply& reply);
+  static std::string fingerprint(const v1::LbmConfig& config);
   Solver& need_solver();
 
   bool hello_ = false;
   std::vector<double> ux_then_, uy_then_;  // velocity snapshot for the change measure
   std::unique_ptr<Solver> solver_;
+  std::string configured_;  // fingerprint() of the configuration in use
 };
 
 }  // namespace bdl::lbm

@@ -29,9 +29,14 @@ struct RunOptions {
   // The dem_adapter executable; empty: $BDL_DEM_ADAPTER, else next to this executable.
   std::string dem_adapter_program;
   std::chrono::milliseconds request_timeout{60000};
+  // orchestrator resume: case_path is the folder's case.yaml and out_dir the
+  // folder; the run goes on from its checkpoint (sand_production.hpp).
+  // Overrides may name dem.threads and lbm.threads only.
+  bool resume = false;
 };
 
 // orchestrator run CASE.yaml [--out DIR] [--set KEY=VALUE]... [--lbm EP --dem EP]
+// orchestrator resume DIR [--set dem.threads=N] [--set lbm.threads=N] [--lbm EP --dem EP]
 int run_command(const RunOptions& options);
 
 // orchestrator validate CASE.yaml...: "CASE.yaml: ok (kind poiseuille)" on

@@ -16,6 +16,9 @@ struct CoupledRunOptions {
   double log_interval_s = 10.0;  // otherwise a log line at most this often
   // dem_adapter's wait for each lbm_server exchange (DemCouple.timeout_ms).
   std::chrono::milliseconds exchange_timeout{30000};
+  // sand_production: go on from the run folder's checkpoint (orchestrator
+  // resume) instead of preparing a specimen.
+  bool resume = false;
 };
 
 // summary.json's "numerics" of a coupled run: h_m, tau, nx, ny, dt_lb_s,

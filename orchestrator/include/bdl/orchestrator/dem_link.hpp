@@ -63,6 +63,9 @@ class DemLink {
   bdl::v1::DemStatus run_coupled(std::uint64_t cycles, const bdl::v1::DemLoad& load, bool frozen = false,
                                  double stop_above_mach = 0.0);
   void remove(const std::vector<std::uint32_t>& ids);
+  // Checkpoints (bdl.proto SaveState / LoadState): `path` as dem_adapter sees it.
+  void save_state(const std::string& path);
+  bdl::v1::DemPrepared load_state(const std::string& path);
 
   std::optional<std::string> shutdown() { return link_.shutdown(); }
   void abort() { link_.abort(); }

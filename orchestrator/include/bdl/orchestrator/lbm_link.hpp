@@ -65,6 +65,9 @@ class LbmLink {
   bdl::v1::FluidStatus advance(std::uint32_t steps);
   void field(bdl::v1::FieldReply& out);
   void set_pressure(const std::string& region, double pressure_pa);
+  // Checkpoints (bdl.proto SaveState / LoadState): `path` as lbm_server sees it.
+  void save_state(const std::string& path);
+  void load_state(const std::string& path);
 
   // Sends Shutdown and waits for a child to exit (terminating it after the
   // grace). Returns a warning when the child did not end cleanly.

@@ -63,13 +63,20 @@ class RunFolder {
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);
+  // Goes on with a file written before (a resumed run): cut back to its first
+  // `bytes` (what it held at the checkpoint), then appended to. Throws
+  // std::runtime_error when the file is shorter or does not start with the
+  // header of `columns`.
+  static CsvWriter continuing(const std::string& path, const std::vector<std::string>& columns, std::uint64_t bytes);
   void row(const std::vector<std::optional<double>>& values);
   void row_text(const std::vector<std::string>& cells);
   std::size_t columns() const { return columns_; }
+  std::uint64_t bytes();  // written so far (header included)
 
  private:
+  CsvWriter() = default;
   std::ofstream out_;
-  std::size_t columns_;
+  std::size_t columns_ = 0;
 };
 
 // A row of timeseries.csv by column name; unset columns stay empty.
@@ -105,6 +112,11 @@ class PvdCollection {
  public:
   explicit PvdCollection(std::string path) : path_(std::move(path)) {}
   void add(double time_s, const std::string& relative_file);
+  using Entries = std::vector<std::pair<double, std::string>>;
+  const Entries& entries() const { return entries_; }
+  // A resumed run's collection: the entries it had at the checkpoint (the
+  // file is rewritten at the next add).
+  void restore(Entries entries) { entries_ = std::move(entries); }
 
  private:
   std::string path_;
@@ -119,6 +131,13 @@ class ParticleSnapshots {
   ParticleSnapshots(const RunFolder& folder, std::int64_t every);
   bool due(std::uint64_t cycle) const { return every_ > 0 && cycle >= next_; }
   void write(const bdl::v1::DemState& state);
+  // For checkpoints: the next cycle due and the collection's entries.
+  std::uint64_t next_due() const { return next_; }
+  PvdCollection::Entries entries() const { return pvd_ ? pvd_->entries() : PvdCollection::Entries{}; }
+  void restore(std::uint64_t next_due, PvdCollection::Entries entries) {
+    next_ = next_due;
+    if (pvd_) pvd_->restore(std::move(entries));
+  }
 
  private:
   std::string dir_;

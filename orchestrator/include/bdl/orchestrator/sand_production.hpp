@@ -22,11 +22,22 @@
 // Initiation: the first stage with a produced grain. Catastrophic: the first
 // stage whose cumulative production exceeds produced_fraction of the grains
 // present after drilling, or whose relaxation exceeds stress_relaxation.
+//
+// Checkpoints: after every completed stage that the run goes on from, the
+// folder's checkpoint/ holds both solvers' states (dem.state, lbm.state,
+// written by the servers themselves) and run.json (this loop's counters, the
+// summary so far, the sizes of timeseries.csv and events.csv). It is built
+// in checkpoint.new/ and swapped in whole. With options.resume the run reads
+// it back instead of preparing a specimen, cuts the CSV files back to their
+// sizes at the checkpoint and goes on with the next stage: the rows, events
+// and stages come out as the run that was never stopped would have written
+// them, to the digit.
 #pragma once
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,5 +60,9 @@ bdl::v1::LbmConfig ring_lbm_config(const Case& c, double radius_m, double cavity
 
 void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder,
                          nlohmann::ordered_json& summary, const CoupledRunOptions& options);
+
+// The folder's checkpoint (checkpoint/, or checkpoint.old/ when a swap was
+// cut short), or none.
+std::optional<std::string> checkpoint_dir(const RunFolder& folder);
 
 }  // namespace bdl::orchestrator

@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "bdl/protocol/archive.hpp"
+
 namespace bdl::dem_adapter {
 
 // A call made out of order (e.g. run before prepare).
@@ -208,6 +210,21 @@ class Backend {
   // the order of the last state(); held over the following run() calls
   // until set again. remove() clears them.
   virtual void set_hydro(std::span<const double> fx, std::span<const double> fy, std::span<const double> torque) = 0;
+
+  // ---- checkpoints ------------------------------------------------------
+  // The specimen's whole state (after prepare), so that a backend configured
+  // the same way and given it by load() runs on as this one would have.
+  // load() replaces prepare() and answers grains, dt_dem0, cycles and
+  // bonds_intact (the preparation's other figures are the caller's to keep);
+  // its Status events start after those handed out before the save. An engine that cannot throws BadState (the default).
+  virtual void save(archive::Writer& out) const {
+    (void)out;
+    throw BadState(std::string("dem_adapter: the ") + name() + " backend cannot write checkpoints");
+  }
+  virtual Prepared load(archive::Reader& in) {
+    (void)in;
+    throw BadState(std::string("dem_adapter: the ") + name() + " backend cannot read checkpoints");
+  }
 };
 
 }  // namespace bdl::dem_adapter

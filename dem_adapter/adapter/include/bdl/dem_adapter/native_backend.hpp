@@ -24,6 +24,10 @@ class NativeBackend final : public Backend {
   Status status() override;
   void shapes(std::vector<GrainShape>& out) const override;
   void set_hydro(std::span<const double> fx, std::span<const double> fy, std::span<const double> torque) override;
+  // Bit for bit: the World (bdl/dem/world.hpp), the ring boundary as last
+  // detected, the held boundary and fluid loads and the bond bookkeeping.
+  void save(archive::Writer& out) const override;
+  Prepared load(archive::Reader& in) override;
 
   struct Impl;  // defined in native_backend.cpp only
 

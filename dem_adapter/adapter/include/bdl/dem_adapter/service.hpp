@@ -38,6 +38,8 @@ class Service {
   void state(bool outlines, v1::Reply& reply);
   void remove(const v1::RemoveGrains& remove, v1::Reply& reply);
   void couple(const v1::DemCouple& couple, v1::Reply& reply);
+  void save_state(const std::string& path, v1::Reply& reply);
+  void load_state(const std::string& path, v1::Reply& reply);
   // One coupling exchange: poses out, forces in, n_sub DEM steps (none
   // and zero velocities when frozen).
   void exchange(const Load& load, bool frozen);
@@ -46,6 +48,7 @@ class Service {
   std::unique_ptr<Backend> backend_;
   State state_;          // reused between state requests and exchanges
   double dt_dem0_ = 0;   // s, of the prepared specimen
+  std::string configured_;  // the DemConfig in use, for checkpoints (threads cleared)
 
   // The data plane to the lbm_server (after DemCouple). Every buffer is
   // kept between exchanges so that a steady run allocates nothing.
