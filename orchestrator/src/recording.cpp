@@ -123,7 +123,7 @@ void RunFolder::write_file(const std::string& name, const std::string& text) con
 }
 
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
-    : out_(path, std::ios::trunc), columns_(columns.size()) {
+    : path_(path), out_(path, std::ios::trunc), columns_(columns.size()) {
   if (!out_) throw std::runtime_error("cannot write " + path);
   row_text(columns);
 }
@@ -146,6 +146,7 @@ CsvWriter CsvWriter::continuing(const std::string& path, const std::vector<std::
   fs::resize_file(path, bytes, ec);
   if (ec) throw std::runtime_error("cannot cut " + path + " back to the checkpoint: " + ec.message());
   CsvWriter w;
+  w.path_ = path;
   w.out_.open(path, std::ios::app);
   if (!w.out_) throw std::runtime_error("cannot write " + path);
   w.columns_ = columns.size();
@@ -153,8 +154,12 @@ CsvWriter CsvWriter::continuing(const std::string& path, const std::vector<std::
 }
 
 std::uint64_t CsvWriter::bytes() {
+  // The file's size on disk, which is what a resume cuts the file back to.
   out_.flush();
-  return static_cast<std::uint64_t>(out_.tellp());
+  std::error_code ec;
+  const auto size = fs::file_size(path_, ec);
+  if (ec || !out_) throw std::runtime_error("cannot write " + path_);
+  return static_cast<std::uint64_t>(size);
 }
 
 void CsvWriter::row_text(const std::vector<std::string>& cells) {

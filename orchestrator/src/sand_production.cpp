@@ -342,6 +342,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     mach_warned = ck.at("mach_warned").get<bool>();
     summary["resumed"].push_back({{"after_stage", first_stage}, {"cycle", cycle_now}});
   }
+  // The cycles run before this process started (a resume): the rate is this session's.
+  const std::uint64_t done_before = done;
   // Both solvers' states and this loop's, after a completed stage
   // (sand_production.hpp, "Checkpoints").
   const auto write_checkpoint = [&](std::size_t next_stage) {
@@ -559,7 +561,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
             particles.write(snapshot);
           }
           const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
+          const double rate = static_cast<double>(done - done_before) / std::max(elapsed, 1e-9);
           progress.update(fmt::format("sand production: stage {}/{} ({:.0f} kPa), dp {:.0f} Pa, cycle {}/{}, "
                                       "produced {}, {:.0f} cycles/s, {} left",
                                       s + 1, sch.confining_stress_pa.size(), sigma / 1e3, dp, done, total_cycles,

@@ -307,10 +307,10 @@ int finish(ChildProcess& orch) {
 }
 
 // sand_production.hpp, "Checkpoints": stopped in its second stage (SIGTERM,
-// as a batch queue's time limit sends), the run resumes from the checkpoint
-// after its first and writes timeseries.csv, events.csv and the summary's
-// stages as the run that was never stopped did, byte for byte; the logs of
-// the first session are kept. A finished run, a folder without a run, a
+// as a batch queue's time limit sends), resumed, stopped again in its third
+// and resumed again, the run writes timeseries.csv, events.csv and the
+// summary's stages as the run that was never stopped did, byte for byte;
+// the logs of the earlier sessions are kept. A finished run, a folder without a run, a
 // changed case and an override of anything but the threads are refused with
 // one line.
 TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
@@ -321,18 +321,27 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
     ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
   }
   ASSERT_EQ(summary(whole)["stages"].size(), 3u);
-  {
-    auto orch = start_orchestrator(tmp.path(), "run " + small_ring_case() + " --out " + quote(cut.string()));
-    for (int k = 0; k < 3000 && !fs::exists(cut / "checkpoint" / "run.json"); ++k) std::this_thread::sleep_for(20ms);
-    ASSERT_TRUE(fs::exists(cut / "checkpoint" / "run.json"));
-    std::this_thread::sleep_for(300ms);  // into the second stage
+  // Started, and stopped 300 ms after the checkpoint of `level` (into the next one).
+  const auto stop_after = [&](const std::string& args, int level) {
+    auto orch = start_orchestrator(tmp.path(), args);
+    const auto written = [&] {
+      const auto j = nlohmann::json::parse(slurp(cut / "checkpoint" / "run.json"), nullptr, false);
+      return j.is_object() && j.value("next_stage", 0) >= level;
+    };
+    for (int k = 0; k < 6000 && !written(); ++k) std::this_thread::sleep_for(20ms);
+    ASSERT_TRUE(written()) << args;
+    std::this_thread::sleep_for(300ms);
     orch.send_signal(SIGTERM);
     ASSERT_EQ(finish(orch), 128 + SIGTERM) << slurp(tmp.path() / "stderr.txt");
-  }
-  EXPECT_EQ(summary(cut)["status"], "failed");
-  ASSERT_LT(rows(cut / "timeseries.csv"), rows(whole / "timeseries.csv")) << "the run was not cut short";
+    EXPECT_EQ(summary(cut)["status"], "failed");
+    ASSERT_LT(rows(cut / "timeseries.csv"), rows(whole / "timeseries.csv")) << "the run was not cut short";
+  };
+  // Stopped in its second level; resumed and stopped again in its third (the
+  // resumed session's own checkpoint); resumed to the end.
+  ASSERT_NO_FATAL_FAILURE(stop_after("run " + small_ring_case() + " --out " + quote(cut.string()), 1));
+  ASSERT_NO_FATAL_FAILURE(stop_after("resume " + quote(cut.string()) + " --set dem.threads=2", 2));
   {
-    auto orch = start_orchestrator(tmp.path(), "resume " + quote(cut.string()) + " --set dem.threads=2");
+    auto orch = start_orchestrator(tmp.path(), "resume " + quote(cut.string()));
     ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
   }
   EXPECT_EQ(first_difference(whole / "timeseries.csv", cut / "timeseries.csv"), "");
@@ -342,9 +351,11 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
   for (const char* key : {"stages", "produced_total", "grains_remaining", "initiation_stress", "catastrophic_stress",
                           "cycles", "steps", "numerics"})
     EXPECT_EQ(a[key], b[key]) << key;
-  ASSERT_EQ(b["resumed"].size(), 1u);
-  EXPECT_GE(b["resumed"][0]["after_stage"].get<int>(), 1);
+  ASSERT_EQ(b["resumed"].size(), 2u);
+  EXPECT_EQ(b["resumed"][0]["after_stage"].get<int>(), 1);
+  EXPECT_EQ(b["resumed"][1]["after_stage"].get<int>(), 2);
   EXPECT_TRUE(fs::exists(cut / "dem_adapter.1.log"));
+  EXPECT_TRUE(fs::exists(cut / "dem_adapter.2.log"));
   EXPECT_TRUE(processes_mentioning(cut.string()).empty());
 
   const auto refused = [&](const std::string& args, const std::string& says) {

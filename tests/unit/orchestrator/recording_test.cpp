@@ -1,13 +1,17 @@
 // The particle snapshot writer: a DemState with outlines becomes a VTK
 // PolyData file whose polygons have the grains' areas (a square given by its
 // corners; a disc drawn as a 24-gon, area 12 r^2 sin(pi / 12)), one cell per
-// grain with its id, and a state without outlines is refused.
+// grain with its id, and a state without outlines is refused. A CSV file
+// continued after a checkpoint: cut back to its size then, appended to, its
+// size counted right before its first new row.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 #include <regex>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "bdl/orchestrator/recording.hpp"
 #include "bdl/test/files.hpp"
@@ -79,6 +83,29 @@ TEST(Recording, ParticleSnapshotsHaveTheGrainsAreas) {
   EXPECT_EQ(numbers_in(text, "broken_bond_fraction"), (std::vector<double>{0, 0.5}));
   s.clear_outline_offset();
   EXPECT_THROW(write_particles_vtp(path, s), std::runtime_error);
+}
+
+TEST(Recording, ACsvFileContinuedFromACheckpointIsCutBackAndAppendedTo) {
+  test::TempDir tmp("bdl-csv");
+  const std::string path = (tmp.path() / "t.csv").string();
+  const std::vector<std::string> columns{"cycle", "produced"};
+  std::uint64_t at_checkpoint = 0;
+  {
+    CsvWriter w(path, columns);
+    w.row({1.0, 0.0});
+    at_checkpoint = w.bytes();
+    w.row({2.0, 3.0});  // written after the checkpoint: dropped on resume
+  }
+  EXPECT_EQ(at_checkpoint, std::string("cycle,produced\n1,0\n").size());
+  {
+    CsvWriter w = CsvWriter::continuing(path, columns, at_checkpoint);
+    EXPECT_EQ(w.bytes(), at_checkpoint) << "before any new row";
+    w.row({2.0, 4.0});
+    EXPECT_EQ(w.bytes(), at_checkpoint + 4);
+  }
+  EXPECT_EQ(test::slurp(path), "cycle,produced\n1,0\n2,4\n");
+  EXPECT_THROW(CsvWriter::continuing(path, columns, 1000), std::runtime_error);  // longer than the file
+  EXPECT_THROW(CsvWriter::continuing(path, {"cycle", "time"}, at_checkpoint), std::runtime_error);
 }
 
 }  // namespace

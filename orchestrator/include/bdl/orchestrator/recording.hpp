@@ -75,6 +75,7 @@ class CsvWriter {
 
  private:
   CsvWriter() = default;
+  std::string path_;
   std::ofstream out_;
   std::size_t columns_ = 0;
 };
