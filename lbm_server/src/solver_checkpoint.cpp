@@ -10,7 +10,8 @@ namespace bdl::lbm {
 
 namespace {
 constexpr const char* kSolverTag = "bdl::lbm::Solver";
-constexpr std::uint32_t kSolverFormat = 1;
+// 2: with the largest registered radius (format 1 files are still read).
+constexpr std::uint32_t kSolverFormat = 2;
 }  // namespace
 
 void Solver::save(archive::Writer& out) const {
@@ -21,6 +22,10 @@ void Solver::save(archive::Writer& out) const {
   out(I.ny);
   out(I.steps);
   out(I.last);
+  // The mapping's strips are sized by the largest shape ever registered; a
+  // resumed run registers only the grains left, whose largest may be smaller,
+  // and other strips would sum the cells' coverage in another order.
+  out(I.max_radius_cells);
   out(static_cast<std::uint64_t>(I.pressure.size()));
   for (const auto& r : I.pressure) {
     out(r.name);
@@ -38,7 +43,7 @@ void Solver::load(archive::Reader& in) {
   std::uint32_t format = 0;
   in(tag);
   in(format);
-  if (tag != kSolverTag || format != kSolverFormat)
+  if (tag != kSolverTag || format < 1 || format > kSolverFormat)
     bad("not a lattice checkpoint of this build ('" + tag + "', format " + std::to_string(format) + ")");
   int nx = 0, ny = 0;
   in(nx);
@@ -50,6 +55,8 @@ void Solver::load(archive::Reader& in) {
   Sums last;
   in(steps);
   in(last);
+  double max_radius = I.max_radius_cells;  // format 1: as registered
+  if (format >= 2) in(max_radius);
   in(regions);
   if (regions != I.pressure.size()) bad("another set of pressure regions");
   std::vector<double> rho(I.pressure.size());
@@ -69,6 +76,7 @@ void Solver::load(archive::Reader& in) {
   I.a_is_current = true;
   I.steps = steps;
   I.last = last;
+  I.max_radius_cells = max_radius;
   for (std::size_t k = 0; k < I.pressure.size(); ++k) I.pressure[k].rho_lu = rho[k];
   if (I.mapped) I.clear_particles();
 }

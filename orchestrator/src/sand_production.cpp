@@ -15,6 +15,7 @@
 #include "bdl/orchestrator/lbm_link.hpp"
 #include "bdl/orchestrator/progress.hpp"
 #include "bdl/orchestrator/recording.hpp"
+#include "bdl/protocol/archive.hpp"
 
 namespace bdl::orchestrator {
 
@@ -135,12 +136,28 @@ std::string snapshot_name(std::uint64_t cycle) {
 }  // namespace
 
 std::optional<std::string> checkpoint_dir(const RunFolder& folder) {
-  for (const char* name : {"checkpoint", "checkpoint.old"}) {
+  // run.json is written last, after both servers have renamed their files
+  // into place: a folder that has it is whole. Of those, the latest (a run
+  // killed between writing checkpoint.new/ and swapping it in has two).
+  std::optional<std::string> best;
+  std::uint64_t best_cycle = 0;
+  for (const char* name : {"checkpoint", "checkpoint.new", "checkpoint.old"}) {
     const fs::path d = folder.path(name);
     std::error_code ec;
-    if (fs::exists(d / "run.json", ec)) return d.string();
+    if (!fs::exists(d / "run.json", ec) || !fs::exists(d / "dem.state", ec) || !fs::exists(d / "lbm.state", ec))
+      continue;
+    std::ifstream in(d / "run.json");
+    std::stringstream text;
+    text << in.rdbuf();
+    const json j = json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+    if (!j.is_object() || !j.contains("cycle") || !j["cycle"].is_number_unsigned()) continue;
+    const auto cycle = j["cycle"].get<std::uint64_t>();
+    if (!best || cycle > best_cycle) {
+      best = d.string();
+      best_cycle = cycle;
+    }
   }
-  return std::nullopt;
+  return best;
 }
 
 void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder, json& summary,
@@ -380,6 +397,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     j["particles_next"] = particles.next_due();
     j["particles_pvd"] = pvd_json(particles.entries());
     j["wall_s"] = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary["checkpoint"] = {{"after_stage", next_stage}, {"cycle", cycle_now}};
     j["summary"] = summary;
     {
       std::ofstream out(fresh / "run.json", std::ios::trunc);
@@ -387,13 +405,19 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       out.flush();
       if (!out) throw RunError("cannot write " + (fresh / "run.json").string());
     }
-    // Swapped in whole: a run killed here leaves checkpoint/ or checkpoint.old/.
+    archive::sync(fresh / "run.json");
+    archive::sync(fresh);
+    // Swapped in whole; wherever a kill comes, one whole checkpoint is left
+    // (checkpoint_dir takes the latest of checkpoint/, .new/ and .old/).
     const fs::path current = folder.path("checkpoint"), old = folder.path("checkpoint.old");
-    fs::remove_all(old);
-    if (fs::exists(current)) fs::rename(current, old);
+    if (fs::exists(current)) {
+      fs::remove_all(old);
+      fs::rename(current, old);
+    }
     fs::rename(fresh, current);
+    archive::sync(folder.dir());
     fs::remove_all(old);
-    summary["checkpoint"] = {{"after_stage", next_stage}, {"cycle", cycle_now}};
+    summary.erase("checkpoint_error");
     spdlog::info("checkpoint after stage {} at cycle {} in {} ({:.1f} s)", next_stage, cycle_now, current.string(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count());
   };
@@ -599,7 +623,18 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       if (sch.stop_at_catastrophic) break;
     }
     if (mach_stop) break;
-    if (s + 1 < sch.confining_stress_pa.size()) write_checkpoint(s + 1);
+    if (s + 1 < sch.confining_stress_pa.size()) {
+      // A checkpoint that cannot be written (a full disk, servers that do not
+      // see the run folder) costs the chance to resume, not the run.
+      try {
+        write_checkpoint(s + 1);
+      } catch (const Interrupted&) {
+        throw;
+      } catch (const std::exception& e) {
+        spdlog::warn("no checkpoint after stage {}: {}", s + 1, e.what());
+        summary["checkpoint_error"] = e.what();
+      }
+    }
   }
   progress.done();
 

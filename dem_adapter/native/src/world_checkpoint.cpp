@@ -2,6 +2,7 @@
 // world.cpp for the reason world_impl.hpp gives.
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "world_impl.hpp"
 
@@ -75,6 +76,24 @@ World World::load(archive::Reader& in) {
   if (m.hist.size() != m.contacts.size() || m.whist.size() != m.wcontacts.size()) bad("contact histories");
   if (m.witness.size() != m.pairs.size() || m.crossings.size() != m.pairs.size()) bad("neighbour list");
   if (!m.dirty && (m.x_build.size() != n || m.y_build.size() != n)) bad("neighbour list");
+  // Indices a step follows without checking: a file of the right shape with
+  // wrong numbers must not send it out of range.
+  std::vector<char> seen(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t r = m.by_rank[i];
+    if (r >= n || seen[r] || m.rank[r] != i) bad("rank order");
+    seen[r] = 1;
+    if (i > 0 && !(m.id[i - 1] < m.id[i])) bad("grain ids");
+  }
+  if (n > 0 && m.id.back() >= m.next_id) bad("grain ids");
+  for (const auto& h : m.hist)
+    if (h.ia >= n || h.ib >= n) bad("contact history");
+  for (const auto& h : m.whist)
+    if (h.ia >= m.walls.size() || h.ib >= n) bad("wall contact history");
+  // (A list marked for rebuilding may still name grains removed since.)
+  if (!m.dirty)
+    for (const auto& pr : m.pairs)
+      if (pr.first >= n || pr.second >= n) bad("neighbour list");
   // The next step merges its candidates afresh and rebuilds the gathering index.
   m.same_candidates = false;
   m.force_index_stale = true;

@@ -329,7 +329,7 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
       return j.is_object() && j.value("next_stage", 0) >= level;
     };
     for (int k = 0; k < 6000 && !written(); ++k) std::this_thread::sleep_for(20ms);
-    ASSERT_TRUE(written()) << args;
+    ASSERT_TRUE(written()) << args << ": " << slurp(tmp.path() / "stderr.txt");
     std::this_thread::sleep_for(300ms);
     orch.send_signal(SIGTERM);
     ASSERT_EQ(finish(orch), 128 + SIGTERM) << slurp(tmp.path() / "stderr.txt");
@@ -349,7 +349,7 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
   const auto a = summary(whole), b = summary(cut);
   EXPECT_EQ(b["status"], "ok");
   for (const char* key : {"stages", "produced_total", "grains_remaining", "initiation_stress", "catastrophic_stress",
-                          "cycles", "steps", "numerics"})
+                          "cycles", "steps", "numerics", "checkpoint"})
     EXPECT_EQ(a[key], b[key]) << key;
   ASSERT_EQ(b["resumed"].size(), 2u);
   EXPECT_EQ(b["resumed"][0]["after_stage"].get<int>(), 1);

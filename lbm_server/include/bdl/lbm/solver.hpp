@@ -135,7 +135,8 @@ class Solver {
   std::size_t psm_cell_count() const;
 
   // Checkpoints: the populations, the step count, the pressure regions'
-  // values and the last step's sums, bit for bit. load() needs a Solver made
+  // values, the last step's sums and the largest shape registered, bit for
+  // bit. load() needs a Solver made
   // with the same parameters (it checks the lattice and the regions, and
   // throws archive::Error otherwise) and keeps the shapes registered with it;
   // a step after it is the step the saved Solver would have taken.

@@ -11,6 +11,9 @@
 // nothing of the wire, can use it.
 #pragma once
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -30,6 +33,16 @@ class Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// Flushes a file or a folder (its entries, after renames) to the disk, so
+// that a crash of the machine cannot leave a rename without the data it
+// names. Best effort: a file system that cannot is not an error.
+inline void sync(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;
+  (void)::fsync(fd);
+  ::close(fd);
+}
 
 template <class T>
 concept Plain = std::is_trivially_copyable_v<T> && !std::is_pointer_v<T>;
@@ -72,9 +85,11 @@ class Writer {
     out_.flush();
     if (!out_) throw Error("cannot write " + tmp_.string());
     out_.close();
+    sync(tmp_);
     std::error_code ec;
     std::filesystem::rename(tmp_, path_, ec);
     if (ec) throw Error("cannot write " + path_.string() + ": " + ec.message());
+    sync(path_.parent_path().empty() ? std::filesystem::path(".") : path_.parent_path());
   }
 
  private:
