@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <sstream>
 
 #include "bdl/orchestrator/biaxial.hpp"  // dem_config_of
 #include "bdl/orchestrator/commands.hpp"  // version, build_id
@@ -16,6 +15,7 @@
 #include "bdl/orchestrator/progress.hpp"
 #include "bdl/orchestrator/recording.hpp"
 #include "bdl/protocol/archive.hpp"
+#include "cli_util.hpp"  // read_file
 
 namespace bdl::orchestrator {
 
@@ -111,19 +111,18 @@ PvdCollection::Entries pvd_entries(const json& j) {
 }
 
 json read_checkpoint(const std::string& dir) {
-  std::ifstream in(fs::path(dir) / "run.json");
-  if (!in) throw RunError("cannot read " + (fs::path(dir) / "run.json").string());
-  std::stringstream text;
-  text << in.rdbuf();
+  const std::string path = (fs::path(dir) / "run.json").string();
+  const auto text = read_file(path);
+  if (!text) throw RunError("cannot read " + path);
   json j;
   try {
-    j = json::parse(text.str());
+    j = json::parse(*text);
   } catch (const json::exception& e) {
-    throw RunError((fs::path(dir) / "run.json").string() + " is damaged: " + e.what());
+    throw RunError(path + " is damaged: " + e.what());
   }
   if (j.value("format", 0) != kCheckpointFormat)
-    throw RunError((fs::path(dir) / "run.json").string() + " is not a checkpoint this version reads (format " +
-                   std::to_string(j.value("format", 0)) + ")");
+    throw RunError(path + " is not a checkpoint this version reads (format " + std::to_string(j.value("format", 0)) +
+                   ")");
   return j;
 }
 
@@ -146,10 +145,8 @@ std::optional<std::string> checkpoint_dir(const RunFolder& folder) {
     std::error_code ec;
     if (!fs::exists(d / "run.json", ec) || !fs::exists(d / "dem.state", ec) || !fs::exists(d / "lbm.state", ec))
       continue;
-    std::ifstream in(d / "run.json");
-    std::stringstream text;
-    text << in.rdbuf();
-    const json j = json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+    const auto text = read_file((d / "run.json").string());
+    const json j = text ? json::parse(*text, nullptr, /*allow_exceptions=*/false) : json();
     if (!j.is_object() || !j.contains("cycle") || !j["cycle"].is_number_unsigned()) continue;
     const auto cycle = j["cycle"].get<std::uint64_t>();
     if (!best || cycle > best_cycle) {
