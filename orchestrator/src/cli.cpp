@@ -374,7 +374,8 @@ int main_cli(int argc, char** argv) {
   resume.resume = true;
   std::string resume_dir;
   auto* resume_cmd = app.add_subcommand(
-      "resume", "go on with a sand_production run from the checkpoint in its folder (written after every stage)");
+      "resume",
+      "go on with a sand_production run from the checkpoint in its folder (written after every pressure segment)");
   resume_cmd->add_option("dir", resume_dir, "the run folder")->required();
   resume_cmd->add_option("--set", resume.overrides, "dem.threads or lbm.threads only (results do not depend on them)")
       ->type_name("KEY=VALUE")

@@ -86,8 +86,10 @@ struct StageRecord {
   std::string type;
 };
 
-// run.json's layout; a resume refuses others.
-constexpr int kCheckpointFormat = 1;
+// run.json's layout; a resume refuses others. Format 1 (checkpoints at the
+// ends of stages only) is read as a checkpoint with no segment of the next
+// stage run.
+constexpr int kCheckpointFormat = 2;
 
 // The case as a checkpoint compares it: the thread counts do not change a
 // result, so a resumed run may use others, and the folder may have moved.
@@ -120,7 +122,8 @@ json read_checkpoint(const std::string& dir) {
   } catch (const json::exception& e) {
     throw RunError(path + " is damaged: " + e.what());
   }
-  if (j.value("format", 0) != kCheckpointFormat)
+  const int format = j.value("format", 0);
+  if (format != kCheckpointFormat && format != 1)
     throw RunError(path + " is not a checkpoint this version reads (format " + std::to_string(j.value("format", 0)) +
                    ")");
   return j;
@@ -172,7 +175,9 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   double radius_m = 0, dt_dem0 = 0;
   if (options.resume) {
     const auto d = checkpoint_dir(folder);
-    if (!d) throw RunError("no checkpoint in " + folder.dir() + " (one is written after every completed stage)");
+    if (!d)
+      throw RunError("no checkpoint in " + folder.dir() +
+                     " (one is written after every constant-pressure segment the run goes on from)");
     ck_dir = fs::absolute(*d).string();
     ck = read_checkpoint(ck_dir);
     if (ck.at("case").get<std::string>() != case_fingerprint(c))
@@ -192,8 +197,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     // The summary as of the checkpoint; run_command's own keys (status, versions, wall time) stay this process's.
     for (const auto& [key, value] : ck.at("summary").items())
       if (key != "status" && key != "error" && key != "wall_time_s" && key != "versions") summary[key] = value;
-    spdlog::info("resuming from {} after stage {} of {} (cycle {}): {} grains, {} produced", ck_dir,
+    const auto segment_done = ck.value("next_segment", std::size_t{0});
+    spdlog::info("resuming from {} after stage {} of {}{} (cycle {}): {} grains, {} produced", ck_dir,
                  ck.at("next_stage").get<std::size_t>(), c.schedule.confining_stress_pa.size(),
+                 segment_done > 0 ? fmt::format(" and {} segments of the next", segment_done) : "",
                  ck.at("cycle").get<std::uint64_t>(), back.grains(), ck.at("produced_total").get<std::uint64_t>());
   } else {
     v1::DemPrepare p;
@@ -336,6 +343,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   std::uint64_t last_row = 0;
   bool mach_warned = false;
   std::size_t first_stage = 0;
+  // A checkpoint within a stage: the segments of it already run, and the
+  // stage as it stood then (its counts, start and what was left of its ramp).
+  std::size_t first_segment = 0;
+  json in_progress;
   if (options.resume) {
     first_stage = ck.at("next_stage").get<std::size_t>();
     if (first_stage >= sch.confining_stress_pa.size())
@@ -355,13 +366,20 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     previous_sigma = ck.at("previous_sigma").get<double>();
     last_row = ck.at("last_row").get<std::uint64_t>();
     mach_warned = ck.at("mach_warned").get<bool>();
-    summary["resumed"].push_back({{"after_stage", first_stage}, {"cycle", cycle_now}});
+    first_segment = ck.value("next_segment", std::size_t{0});
+    if (first_segment >= segments)
+      throw RunError("the checkpoint was written after segment " + std::to_string(first_segment) + " of a stage, the "
+                     "schedule has " + std::to_string(segments));
+    if (first_segment > 0) in_progress = ck.at("stage_in_progress");
+    summary["resumed"].push_back(
+        {{"after_stage", first_stage}, {"segments_done", first_segment}, {"cycle", cycle_now}});
   }
   // The cycles run before this process started (a resume): the rate is this session's.
   const std::uint64_t done_before = done;
   // Both solvers' states and this loop's, after a completed stage
   // (sand_production.hpp, "Checkpoints").
-  const auto write_checkpoint = [&](std::size_t next_stage) {
+  // `stage`: the stage in progress (null at a stage's end).
+  const auto write_checkpoint = [&](std::size_t next_stage, std::size_t next_segment, const json& stage) {
     const auto w0 = std::chrono::steady_clock::now();
     const fs::path fresh = fs::absolute(folder.path("checkpoint.new"));
     fs::remove_all(fresh);
@@ -374,6 +392,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     j["build"] = build_id();
     j["case"] = case_fingerprint(c);
     j["next_stage"] = next_stage;
+    j["next_segment"] = next_segment;
+    j["stage_in_progress"] = stage;
     j["cycle"] = cycle_now;
     j["cycles"] = done;
     j["n_sub"] = n_sub;
@@ -395,7 +415,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     j["particles_next"] = particles.next_due();
     j["particles_pvd"] = pvd_json(particles.entries());
     j["wall_s"] = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    summary["checkpoint"] = {{"after_stage", next_stage}, {"cycle", cycle_now}};
+    summary["checkpoint"] = {{"after_stage", next_stage}, {"segments_done", next_segment}, {"cycle", cycle_now}};
     j["summary"] = summary;
     {
       std::ofstream out(fresh / "run.json", std::ios::trunc);
@@ -416,8 +436,24 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     archive::sync(folder.dir());
     fs::remove_all(old);
     summary.erase("checkpoint_error");
-    spdlog::info("checkpoint after stage {} at cycle {} in {} ({:.1f} s)", next_stage, cycle_now, current.string(),
+    spdlog::info("checkpoint {} at cycle {} in {} ({:.1f} s)",
+                 next_segment > 0 ? fmt::format("in stage {}, after {} of its {} segments", next_stage + 1,
+                                                next_segment, segments)
+                                  : fmt::format("after stage {}", next_stage),
+                 cycle_now, current.string(),
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count());
+  };
+  // A checkpoint that cannot be written (a full disk, servers that do not
+  // see the run folder) costs the chance to resume, not the run.
+  const auto checkpoint = [&](std::size_t next_stage, std::size_t next_segment, const json& stage) {
+    try {
+      write_checkpoint(next_stage, next_segment, stage);
+    } catch (const Interrupted&) {
+      throw;
+    } catch (const std::exception& e) {
+      spdlog::warn("no checkpoint at cycle {}: {}", cycle_now, e.what());
+      summary["checkpoint_error"] = e.what();
+    }
   };
   bool mach_stop = false;  // the flow passed Mach 0.3 after the ring had turned catastrophic
   // Set when the lattice cannot carry the flow: the run records the state it
@@ -439,10 +475,20 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     // loading does not mean.
     std::uint64_t ramp_left = std::min(every, per_stage);
     const std::uint64_t ramp_total = ramp_left;
-    const std::uint64_t stage_start = cycle_now;
+    std::uint64_t stage_start = cycle_now;
     StageRecord st;
     st.stress = sigma;
     st.per_segment.assign(segments, 0);
+    std::size_t k0 = 0;  // the first segment to run
+    if (s == first_stage && first_segment > 0) {
+      k0 = first_segment;
+      stage_start = in_progress.at("start_cycle").get<std::uint64_t>();
+      ramp_left = in_progress.at("ramp_left").get<std::uint64_t>();
+      st.produced = in_progress.at("produced").get<std::uint64_t>();
+      st.per_segment = in_progress.at("per_segment").get<std::vector<std::uint64_t>>();
+      if (!in_progress.at("mass_drift").is_null()) st.mass_drift = in_progress.at("mass_drift").get<double>();
+      if (st.per_segment.size() != segments) throw RunError("the checkpoint's stage has another number of segments");
+    }
     v1::DemStatus status;
     // The stage's stress, zones and type from the last status the run holds.
     const auto close_stage = [&] {
@@ -470,7 +516,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     // than driving a collapsing ring on (grains at metres per second).
     bool stop_now = false;
     try {
-      for (std::size_t k = 0; k < segments && !stop_now; ++k) {
+      for (std::size_t k = k0; k < segments && !stop_now; ++k) {
         const double dp = sch.pressure_ramp_pa[k];
         lbm.set_pressure("outer", dp);
         // Equal shares; the last segment takes what the division leaves.
@@ -591,6 +637,17 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
                                       format_duration(static_cast<double>(total_cycles - done) /
                                                       std::max(rate, 1e-9))));
         }
+        // After every segment the stage goes on from (its end has the
+        // checkpoint below): a level of the study's case is over an hour here.
+        if (!stop_now && k + 1 < segments) {
+          json stage;
+          stage["start_cycle"] = stage_start;
+          stage["ramp_left"] = ramp_left;
+          stage["produced"] = st.produced;
+          stage["per_segment"] = st.per_segment;
+          stage["mass_drift"] = st.mass_drift ? json(*st.mass_drift) : json(nullptr);
+          checkpoint(s, k + 1, stage);
+        }
       }
     } catch (const Interrupted& e) {
       // A signal (SIGINT, SIGTERM): the summary keeps what this process
@@ -621,18 +678,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       if (sch.stop_at_catastrophic) break;
     }
     if (mach_stop) break;
-    if (s + 1 < sch.confining_stress_pa.size()) {
-      // A checkpoint that cannot be written (a full disk, servers that do not
-      // see the run folder) costs the chance to resume, not the run.
-      try {
-        write_checkpoint(s + 1);
-      } catch (const Interrupted&) {
-        throw;
-      } catch (const std::exception& e) {
-        spdlog::warn("no checkpoint after stage {}: {}", s + 1, e.what());
-        summary["checkpoint_error"] = e.what();
-      }
-    }
+    if (s + 1 < sch.confining_stress_pa.size()) checkpoint(s + 1, 0, json(nullptr));
   }
   progress.done();
 

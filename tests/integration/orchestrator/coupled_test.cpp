@@ -306,27 +306,34 @@ int finish(ChildProcess& orch) {
   return st->code;
 }
 
-// sand_production.hpp, "Checkpoints": stopped in its second stage (SIGTERM,
-// as a batch queue's time limit sends), resumed, stopped again in its third
-// and resumed again, the run writes timeseries.csv, events.csv and the
-// summary's stages as the run that was never stopped did, byte for byte;
+// sand_production.hpp, "Checkpoints": stopped in its second stage after a
+// checkpoint within it (SIGTERM, as a batch queue's time limit sends), resumed,
+// stopped again in its third after the checkpoint at a stage's end, and
+// resumed again, the run writes timeseries.csv, events.csv and the summary's
+// stages as the run that was never stopped did, byte for byte. Rows every
+// 3000 cycles against segments of 2000 put the stress ramp of a stage across
+// its first checkpoint;
 // the logs of the earlier sessions are kept. A finished run, a folder without a run, a
 // changed case and an override of anything but the threads are refused with
 // one line.
 TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
   TempDir tmp;
   const fs::path whole = tmp.path() / "whole", cut = tmp.path() / "cut";
+  const std::string ring = small_ring_case() + " --set output.every=3000";
   {
-    auto orch = start_orchestrator(tmp.path(), "run " + small_ring_case() + " --out " + quote(whole.string()));
+    auto orch = start_orchestrator(tmp.path(), "run " + ring + " --out " + quote(whole.string()));
     ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
   }
   ASSERT_EQ(summary(whole)["stages"].size(), 3u);
-  // Started, and stopped 300 ms after the checkpoint of `level` (into the next one).
-  const auto stop_after = [&](const std::string& args, int level) {
+  // Started, and stopped 300 ms after a checkpoint with `stages` stages and
+  // then `segments` segments done.
+  const auto stop_after = [&](const std::string& args, int stages, int segments) {
     auto orch = start_orchestrator(tmp.path(), args);
     const auto written = [&] {
       const auto j = nlohmann::json::parse(slurp(cut / "checkpoint" / "run.json"), nullptr, false);
-      return j.is_object() && j.value("next_stage", 0) >= level;
+      if (!j.is_object()) return false;
+      const int done = j.value("next_stage", 0), part = j.value("next_segment", 0);
+      return done > stages || (done == stages && part >= segments);
     };
     for (int k = 0; k < 6000 && !written(); ++k) std::this_thread::sleep_for(20ms);
     ASSERT_TRUE(written()) << args << ": " << slurp(tmp.path() / "stderr.txt");
@@ -338,8 +345,8 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
   };
   // Stopped in its second level; resumed and stopped again in its third (the
   // resumed session's own checkpoint); resumed to the end.
-  ASSERT_NO_FATAL_FAILURE(stop_after("run " + small_ring_case() + " --out " + quote(cut.string()), 1));
-  ASSERT_NO_FATAL_FAILURE(stop_after("resume " + quote(cut.string()) + " --set dem.threads=2", 2));
+  ASSERT_NO_FATAL_FAILURE(stop_after("run " + ring + " --out " + quote(cut.string()), 1, 1));
+  ASSERT_NO_FATAL_FAILURE(stop_after("resume " + quote(cut.string()) + " --set dem.threads=2", 2, 0));
   {
     auto orch = start_orchestrator(tmp.path(), "resume " + quote(cut.string()));
     ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
@@ -353,6 +360,7 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
     EXPECT_EQ(a[key], b[key]) << key;
   ASSERT_EQ(b["resumed"].size(), 2u);
   EXPECT_EQ(b["resumed"][0]["after_stage"].get<int>(), 1);
+  EXPECT_GE(b["resumed"][0]["segments_done"].get<int>(), 1) << "the first resume was not within a stage";
   EXPECT_EQ(b["resumed"][1]["after_stage"].get<int>(), 2);
   EXPECT_TRUE(fs::exists(cut / "dem_adapter.1.log"));
   EXPECT_TRUE(fs::exists(cut / "dem_adapter.2.log"));

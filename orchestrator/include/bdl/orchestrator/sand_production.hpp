@@ -23,13 +23,14 @@
 // stage whose cumulative production exceeds produced_fraction of the grains
 // present after drilling, or whose relaxation exceeds stress_relaxation.
 //
-// Checkpoints: after every completed stage that the run goes on from, the
-// folder's checkpoint/ holds both solvers' states (dem.state, lbm.state,
-// written by the servers themselves) and run.json (this loop's counters, the
-// summary so far, the sizes of timeseries.csv and events.csv). It is built
-// in checkpoint.new/ and swapped in whole. With options.resume the run reads
-// it back instead of preparing a specimen, cuts the CSV files back to their
-// sizes at the checkpoint and goes on with the next stage: the rows, events
+// Checkpoints: after every completed constant-pressure segment that the run
+// goes on from, the folder's checkpoint/ holds both solvers' states
+// (dem.state, lbm.state, written by the servers themselves) and run.json
+// (this loop's counters, the stage in progress, the summary so far, the sizes
+// of timeseries.csv and events.csv). It is built in checkpoint.new/ and
+// swapped in whole. With options.resume the run reads it back instead of
+// preparing a specimen, cuts the CSV files back to their sizes at the
+// checkpoint and goes on with the next segment: the rows, events
 // and stages come out as the run that was never stopped would have written
 // them, to the digit.
 #pragma once
