@@ -91,6 +91,22 @@ void keep_previous_logs(const RunFolder& folder) {
   }
 }
 
+// What a run that the lattice failed records, when resuming it would meet the
+// same failure: the resumed run is the run never stopped, to the digit, as
+// long as the build is the checkpoint's (and not a working tree since edited).
+std::optional<std::string> repeated_failure(const RunFolder& folder, const std::string& ck_dir) {
+  const auto text = read_file(folder.path("summary.json"));
+  const json s = text ? json::parse(*text, nullptr, /*allow_exceptions=*/false) : json();
+  if (!s.is_object() || !s.contains("interrupted_stage") || !s["interrupted_stage"].is_object()) return {};
+  const json& stage = s["interrupted_stage"];
+  if (stage.value("cause", "") != "lattice") return {};
+  const auto ck = read_file((fs::path(ck_dir) / "run.json").string());
+  const json j = ck ? json::parse(*ck, nullptr, /*allow_exceptions=*/false) : json();
+  const std::string build = build_id();
+  if (!j.is_object() || j.value("build", "") != build || build.ends_with("-dirty")) return {};
+  return stage.value("ended_by", std::string("the lattice failed"));
+}
+
 }  // namespace
 
 int run_command(const RunOptions& o) {
@@ -146,9 +162,14 @@ int run_command(const RunOptions& o) {
     folder.emplace(output_dir_of(c));
     folder->claim();
     if (o.resume) {
-      if (!checkpoint_dir(*folder))
+      const auto ck = checkpoint_dir(*folder);
+      if (!ck)
         throw std::runtime_error("resume: no checkpoint in " + folder->dir() +
-                                 " (a sand_production run writes one after every completed stage)");
+                                 " (a sand_production run writes one after every constant-pressure segment)");
+      if (const auto failed = repeated_failure(*folder, *ck))
+        throw std::runtime_error("resume: the run in " + folder->dir() + " failed after its last checkpoint (" +
+                                 *failed + "), and this build resumes it to the digit into the same failure: "
+                                 "change the case and run it again");
       // Sockets a killed run left behind would stop the servers binding.
       std::error_code ec;
       for (const char* sock : {"lbm.sock", "dem.sock"}) fs::remove(folder->path(sock), ec);

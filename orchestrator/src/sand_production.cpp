@@ -502,11 +502,13 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     };
     // A stage cut short (the lattice failed, or a signal) is not one of the
     // stages: a sweep reads those as completed levels.
-    const auto record_interrupted = [&](const std::string& ended_by) {
+    // `cause`: "lattice" (the flow passed Mach 0.3) or "signal".
+    const auto record_interrupted = [&](const std::string& ended_by, const char* cause) {
       close_stage();
       json j = stage_json(st);
       j["cycles_run"] = cycle_now - stage_start;
       j["ended_by"] = ended_by;
+      j["cause"] = cause;
       summary["interrupted_stage"] = j;
       spdlog::info("stage {} ({:.0f} kPa) interrupted after {} cycles: {} produced ({} in all)", s + 1, sigma / 1e3,
                    cycle_now - stage_start, st.produced, produced_total);
@@ -652,14 +654,14 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     } catch (const Interrupted& e) {
       // A signal (SIGINT, SIGTERM): the summary keeps what this process
       // holds, and nothing more is asked of the peers.
-      record_interrupted(e.what());
+      record_interrupted(e.what(), "signal");
       publish(/*ask_dem=*/false);
       record_totals();
       throw;
     }
     previous_sigma = sigma;
     if (!failure.empty()) {
-      record_interrupted(failure);
+      record_interrupted(failure, "lattice");
       break;
     }
     close_stage();

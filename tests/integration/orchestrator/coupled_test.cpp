@@ -387,6 +387,23 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
     std::ofstream(tmp.path() / "edited" / "summary.json") << "{\"status\": \"failed\"}\n";
   }
   refused("resume " + quote((tmp.path() / "edited").string()), "is not the case the checkpoint was written for");
+  // A run the lattice failed after its last checkpoint: resumed by the build
+  // that wrote it, it would fail there again, so it is refused; a build of an
+  // edited tree ("-dirty") may differ and goes on.
+  fs::copy(cut, tmp.path() / "lattice", fs::copy_options::recursive);
+  std::ofstream(tmp.path() / "lattice" / "summary.json")
+      << R"({"status": "failed", "interrupted_stage": {"cause": "lattice", "ended_by": "the Mach number reached 0.31"}})"
+      << '\n';
+  {
+    auto version = start_orchestrator(tmp.path(), "--version");
+    ASSERT_EQ(finish(version), 0);
+  }
+  if (slurp(tmp.path() / "stdout.txt").find("-dirty") == std::string::npos) {
+    refused("resume " + quote((tmp.path() / "lattice").string()), "the Mach number reached 0.31");
+  } else {
+    auto orch = start_orchestrator(tmp.path(), "resume " + quote((tmp.path() / "lattice").string()));
+    EXPECT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
+  }
 }
 
 }  // namespace

@@ -162,6 +162,7 @@ TEST(Orchestrator, AFlowTheLatticeCannotCarryEndsTheRunWithItsLastState) {
   EXPECT_EQ(st["cycles_run"].get<std::uint64_t>(), s["cycles"].get<std::uint64_t>());
   EXPECT_GT(s["steps"].get<std::uint64_t>(), s["cycles"].get<std::uint64_t>());  // the preparation's too
   EXPECT_NE(st["ended_by"].get<std::string>().find("Mach"), std::string::npos);
+  EXPECT_EQ(st["cause"], "lattice");
   EXPECT_TRUE(st["fluid_mass_drift"].is_null()) << st.dump();  // the segment never reached its second half
   // The last row and the last snapshots are the state of the exchange in
   // which the Mach number passed 0.3 (dem_adapter ends the request there).
@@ -230,6 +231,7 @@ TEST(Orchestrator, SigtermKeepsTheSandProductionStageItCutShort) {
   ASSERT_TRUE(s.contains("interrupted_stage")) << s.dump(2);
   const auto& is = s["interrupted_stage"];
   EXPECT_EQ(is["ended_by"], "interrupted by SIGTERM");
+  EXPECT_EQ(is["cause"], "signal");
   EXPECT_EQ(is["stress"].get<double>(), 25e3);
   EXPECT_GT(is["cycles_run"].get<std::uint64_t>(), 0u);
   EXPECT_LT(is["cycles_run"].get<std::uint64_t>(), 1000000u);
