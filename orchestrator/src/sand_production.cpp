@@ -376,7 +376,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   }
   // The cycles run before this process started (a resume): the rate is this session's.
   const std::uint64_t done_before = done;
-  // Both solvers' states and this loop's, after a completed stage
+  // Both solvers' states and this loop's, after a completed segment
   // (sand_production.hpp, "Checkpoints").
   // `stage`: the stage in progress (null at a stage's end).
   const auto write_checkpoint = [&](std::size_t next_stage, std::size_t next_segment, const json& stage) {
