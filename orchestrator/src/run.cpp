@@ -294,6 +294,14 @@ int run_command(const RunOptions& o) {
         co.terminal = stderr_is_terminal();
         co.exchange_timeout = exchange_timeout;
         co.resume = o.resume;
+        // A summary that cannot be written mid-run costs its view, not the run.
+        co.save_summary = [&] {
+          try {
+            write_summary("running", "");
+          } catch (const std::exception& e) {
+            spdlog::warn("could not write summary.json: {}", e.what());
+          }
+        };
         if (c.kind == Kind::sedimentation) {
           run_sedimentation(c, lbm, dem, *folder, summary, co);
         } else if (c.kind == Kind::sand_production) {

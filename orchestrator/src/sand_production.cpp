@@ -454,6 +454,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       spdlog::warn("no checkpoint at cycle {}: {}", cycle_now, e.what());
       summary["checkpoint_error"] = e.what();
     }
+    if (options.save_summary) {
+      record_totals();
+      options.save_summary();
+    }
   };
   bool mach_stop = false;  // the flow passed Mach 0.3 after the ring had turned catastrophic
   // Set when the lattice cannot carry the flow: the run records the state it

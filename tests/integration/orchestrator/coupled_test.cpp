@@ -310,7 +310,8 @@ int finish(ChildProcess& orch) {
 // checkpoint within it (SIGTERM, as a batch queue's time limit sends), resumed,
 // stopped again in its third after the checkpoint at a stage's end, and
 // resumed again, the run writes timeseries.csv, events.csv and the summary's
-// stages as the run that was never stopped did, byte for byte. Rows every
+// stages as the run that was never stopped did, byte for byte; while it runs,
+// summary.json holds its completed stages. Rows every
 // 3000 cycles against segments of 2000 put the stress ramp of a stage across
 // its first checkpoint;
 // the logs of the earlier sessions are kept. A finished run, a folder without a run, a
@@ -338,6 +339,10 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
     for (int k = 0; k < 6000 && !written(); ++k) std::this_thread::sleep_for(20ms);
     ASSERT_TRUE(written()) << args << ": " << slurp(tmp.path() / "stderr.txt");
     std::this_thread::sleep_for(300ms);
+    // A run killed without warning would leave this: its completed stages.
+    const auto mid = summary(cut);
+    EXPECT_EQ(mid["status"], "running");
+    EXPECT_GE(mid["stages"].size(), static_cast<std::size_t>(stages));
     orch.send_signal(SIGTERM);
     ASSERT_EQ(finish(orch), 128 + SIGTERM) << slurp(tmp.path() / "stderr.txt");
     EXPECT_EQ(summary(cut)["status"], "failed");

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <functional>
 
 #include "bdl/orchestrator/case.hpp"
 #include "bdl/v1/bdl.pb.h"
@@ -19,6 +20,11 @@ struct CoupledRunOptions {
   // sand_production: go on from the run folder's checkpoint (orchestrator
   // resume) instead of preparing a specimen.
   bool resume = false;
+  // sand_production: writes summary.json as it stands, with status
+  // "running", after every checkpoint, so that a run killed without warning
+  // (SIGKILL, a power cut) still shows its completed stages. Empty: nothing
+  // is written before the end.
+  std::function<void()> save_summary;
 };
 
 // summary.json's "numerics" of a coupled run: h_m, tau, nx, ny, dt_lb_s,
