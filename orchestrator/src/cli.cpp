@@ -23,6 +23,7 @@
 #include "bdl/orchestrator/lbm_link.hpp"
 #include "bdl/orchestrator/progress.hpp"
 #include "bdl/orchestrator/recording.hpp"
+#include "bdl/orchestrator/sand_production.hpp"
 #include "bdl/orchestrator/signals.hpp"
 #include "cli_util.hpp"
 
@@ -64,6 +65,9 @@ struct SweepItem {
   // reason it cannot be read (then the case runs, and its run says why).
   std::optional<std::string> liggghts_script;
   std::string liggghts_unreadable;
+  // With --skip-done, a case that writes checkpoints: resumed when its folder
+  // holds an unfinished run of it (sweep_resume_checkpoint).
+  std::optional<Case> resumable;
   bool loadable = false;
   std::optional<ChildProcess> child;
   std::chrono::steady_clock::time_point started;
@@ -129,16 +133,52 @@ std::string without_comment_lines(const std::string& text) {
   return out;
 }
 
+// dir/summary.json, or nullopt with the reason (`why`) when there is none to read.
+std::optional<nlohmann::json> read_summary(const fs::path& d, std::string& why) {
+  std::ifstream in(d / "summary.json");
+  if (!in) {
+    why = "no summary.json";
+    return std::nullopt;
+  }
+  auto s = nlohmann::json::parse(in, nullptr, false);
+  if (s.is_discarded() || !s.is_object()) {
+    why = "summary.json is not readable";
+    return std::nullopt;
+  }
+  return s;
+}
+
+std::string status_of(const nlohmann::json& s) {
+  return s.contains("status") && s["status"].is_string() ? s["status"].get<std::string>() : std::string();
+}
+
+bool same_case(const fs::path& d, const std::string& case_yaml) {
+  const auto was = read_file((d / "case.yaml").string());
+  return was && without_comment_lines(*was) == without_comment_lines(case_yaml);
+}
+
 }  // namespace
+
+std::string sweep_resume_checkpoint(const std::string& dir, const Case& c) {
+  std::string why;
+  const auto s = read_summary(dir, why);
+  if (!s || (status_of(*s) != "failed" && status_of(*s) != "running")) return "";
+  const auto ck = checkpoint_dir(RunFolder(dir));
+  if (!ck) return "";
+  const auto text = read_file((fs::path(*ck) / "run.json").string());
+  const auto j = text ? nlohmann::json::parse(*text, nullptr, false) : nlohmann::json();
+  if (!j.is_object() || !j.contains("case") || j["case"] != case_fingerprint(c)) return "";
+  return *ck;
+}
 
 std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml,
                                const std::optional<std::string>& liggghts_script) {
   const fs::path d(dir);
-  std::ifstream in(d / "summary.json");
-  if (!in) return "no summary.json";
-  const auto s = nlohmann::json::parse(in, nullptr, false);
-  if (s.is_discarded() || !s.is_object()) return "summary.json is not readable";
-  const std::string status = s.contains("status") && s["status"].is_string() ? s["status"].get<std::string>() : "";
+  std::string why;
+  const auto read = read_summary(d, why);
+  if (!read) return why;
+  const nlohmann::json& s = *read;
+  const std::string status = status_of(s);
   if (status != "ok") return "its last run is " + (status.empty() ? std::string("of unknown status") : status);
   const auto recorded = [&](const char* key) {
     if (!s.contains("versions") || !s["versions"].is_object()) return std::string();
@@ -150,9 +190,8 @@ std::string sweep_rerun_reason(const std::string& dir, const std::string& case_y
     return "it was run by " + (bdl.empty() ? std::string("?") : bdl) + " build " + (build.empty() ? "?" : build) +
            ", this is " + version() + " build " + build_id();
   }
-  const auto was = read_file((d / "case.yaml").string());
-  if (!was) return "no case.yaml";
-  if (without_comment_lines(*was) != without_comment_lines(case_yaml)) return "the case differs from the one it ran";
+  if (!fs::exists(d / "case.yaml")) return "no case.yaml";
+  if (!same_case(d, case_yaml)) return "the case differs from the one it ran";
   if (liggghts_script) {
     // The case names the script by path; what the run read is in the folder.
     const auto ran = read_file((d / kLiggghtsScriptCopy).string());
@@ -176,6 +215,8 @@ int sweep_command(const SweepOptions& o) {
     } else {
       it.dir = output_dir_of(*r.value);
       it.case_yaml = emit_case_yaml(*r.value);
+      if (o.skip_done && r.value->kind == Kind::sand_production && r.value->dem.backend == DemBackend::native)
+        it.resumable = *r.value;
       if (o.skip_done && reads_liggghts_script(*r.value)) {
         const std::string& script = r.value->dem.liggghts->script;
         it.liggghts_script = read_file(script);
@@ -194,6 +235,7 @@ int sweep_command(const SweepOptions& o) {
   }
   if (problems) return error_line("sweep not started: " + std::to_string(problems) + " case(s) have problems");
   std::vector<bool> skip(items.size(), false);
+  std::vector<bool> resume(items.size(), false);
   if (o.skip_done) {
     if (std::string(build_id()).ends_with("-dirty")) {
       spdlog::warn("--skip-done: this build is of a modified tree ({}); a run by another modified build of the "
@@ -205,9 +247,14 @@ int sweep_command(const SweepOptions& o) {
                                   ? items[i].liggghts_unreadable
                                   : sweep_rerun_reason(items[i].dir, items[i].case_yaml, items[i].liggghts_script);
       skip[i] = why.empty();
+      const std::string ck = skip[i] || !items[i].resumable ? std::string()
+                                                            : sweep_resume_checkpoint(items[i].dir, *items[i].resumable);
+      resume[i] = !ck.empty();
       if (skip[i]) {
         spdlog::info("[{}/{}] {}: done before, not run again ({})", i + 1, items.size(), items[i].case_path,
                      items[i].dir);
+      } else if (resume[i]) {
+        spdlog::info("[{}/{}] {}: {}, resumes from {}", i + 1, items.size(), items[i].case_path, why, ck);
       } else if (fs::exists(items[i].dir)) {
         spdlog::info("[{}/{}] {}: runs again: {}", i + 1, items.size(), items[i].case_path, why);
       }
@@ -244,17 +291,25 @@ int sweep_command(const SweepOptions& o) {
       it.log = (fs::path(it.dir) / "run.log").string();
       SpawnOptions so;
       so.program = self;
-      so.args = {"run", it.case_path};
-      for (const auto& s : o.overrides) {
-        so.args.push_back("--set");
-        so.args.push_back(s);
+      if (resume[next]) {
+        // The checkpoint holds the case; of the overrides only the thread
+        // counts may differ from it, and a resume takes them anew.
+        RunFolder(it.dir).keep_previous_log("run");
+        so.args = {"resume", it.dir, "--set", "dem.threads=" + std::to_string(it.resumable->dem.threads),
+                   "--set", "lbm.threads=" + std::to_string(it.resumable->lbm.threads)};
+      } else {
+        so.args = {"run", it.case_path};
+        for (const auto& s : o.overrides) {
+          so.args.push_back("--set");
+          so.args.push_back(s);
+        }
       }
       so.output_path = it.log;
       try {
         it.child = ChildProcess::spawn(so);
         it.started = std::chrono::steady_clock::now();
         ++running;
-        spdlog::info("{}: started, output in {}", label(next), it.dir);
+        spdlog::info("{}: {}, output in {}", label(next), resume[next] ? "resumed" : "started", it.dir);
       } catch (const std::exception& e) {
         it.status = ExitStatus{true, 127, 0};
         ++done;
@@ -402,7 +457,8 @@ int main_cli(int argc, char** argv) {
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
   sweep_cmd->add_flag("--skip-done", sweep.skip_done,
-                      "do not run again a case whose folder holds a finished (ok) run of the same case by this build");
+                      "do not run again a case whose folder holds a finished (ok) run of the same case by this build; "
+                      "resume one whose folder holds an unfinished run of it with a checkpoint");
 
   std::string report_dir;
   auto* report_cmd = app.add_subcommand(

@@ -104,6 +104,18 @@ void RunFolder::remove_previous_outputs() const {
   }
 }
 
+void RunFolder::keep_previous_log(const std::string& stem) const {
+  const fs::path log = path(stem + ".log");
+  std::error_code ec;
+  if (!fs::exists(log, ec)) return;
+  for (int k = 1; k < 10000; ++k) {
+    const fs::path kept = path(stem + "." + std::to_string(k) + ".log");
+    if (fs::exists(kept, ec)) continue;
+    fs::rename(log, kept, ec);
+    return;
+  }
+}
+
 void RunFolder::write_file(const std::string& name, const std::string& text) const {
   const std::string final_path = path(name);
   const std::string tmp = final_path + ".tmp." + std::to_string(::getpid());

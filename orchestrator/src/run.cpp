@@ -75,35 +75,21 @@ json versions(const std::string& server_version, const std::string& dem_version)
 
 namespace {
 
-// A resumed run's servers write their logs afresh: the logs of the sessions
-// before it are kept as NAME.1.log, NAME.2.log, ...
-void keep_previous_logs(const RunFolder& folder) {
-  for (const char* name : {"lbm_server", "dem_adapter"}) {
-    const fs::path log = folder.path(std::string(name) + ".log");
-    std::error_code ec;
-    if (!fs::exists(log, ec)) continue;
-    for (int k = 1; k < 10000; ++k) {
-      const fs::path kept = folder.path(std::string(name) + "." + std::to_string(k) + ".log");
-      if (fs::exists(kept, ec)) continue;
-      fs::rename(log, kept, ec);
-      break;
-    }
-  }
-}
-
 // What a run that the lattice failed records, when resuming it would meet the
 // same failure: the resumed run is the run never stopped, to the digit, as
-// long as the build is the checkpoint's (and not a working tree since edited).
-std::optional<std::string> repeated_failure(const RunFolder& folder, const std::string& ck_dir) {
+// long as this build is the one that failed (its summary's versions.build) and
+// not a working tree since edited. The checkpoint's build does not decide it:
+// a run resumed by a newer build and failed there carries the older one's.
+std::optional<std::string> repeated_failure(const RunFolder& folder) {
   const auto text = read_file(folder.path("summary.json"));
   const json s = text ? json::parse(*text, nullptr, /*allow_exceptions=*/false) : json();
   if (!s.is_object() || !s.contains("interrupted_stage") || !s["interrupted_stage"].is_object()) return {};
   const json& stage = s["interrupted_stage"];
   if (stage.value("cause", "") != "lattice") return {};
-  const auto ck = read_file((fs::path(ck_dir) / "run.json").string());
-  const json j = ck ? json::parse(*ck, nullptr, /*allow_exceptions=*/false) : json();
+  const std::string failed_by =
+      s.contains("versions") && s["versions"].is_object() ? s["versions"].value("build", std::string()) : std::string();
   const std::string build = build_id();
-  if (!j.is_object() || j.value("build", "") != build || build.ends_with("-dirty")) return {};
+  if (failed_by != build || build.ends_with("-dirty")) return {};
   return stage.value("ended_by", std::string("the lattice failed"));
 }
 
@@ -166,14 +152,14 @@ int run_command(const RunOptions& o) {
       if (!ck)
         throw std::runtime_error("resume: no checkpoint in " + folder->dir() +
                                  " (a sand_production run writes one after every constant-pressure segment)");
-      if (const auto failed = repeated_failure(*folder, *ck))
+      if (const auto failed = repeated_failure(*folder))
         throw std::runtime_error("resume: the run in " + folder->dir() + " failed after its last checkpoint (" +
                                  *failed + "), and this build resumes it to the digit into the same failure: "
                                  "change the case and run it again");
       // Sockets a killed run left behind would stop the servers binding.
       std::error_code ec;
       for (const char* sock : {"lbm.sock", "dem.sock"}) fs::remove(folder->path(sock), ec);
-      keep_previous_logs(*folder);
+      for (const char* name : {"lbm_server", "dem_adapter"}) folder->keep_previous_log(name);
     } else {
       folder->remove_previous_outputs();
       std::vector<std::string> header{"bdl " + std::string(version()) + ": the case as run, from " + o.case_path +

@@ -91,14 +91,6 @@ struct StageRecord {
 // stage run.
 constexpr int kCheckpointFormat = 2;
 
-// The case as a checkpoint compares it: the thread counts do not change a
-// result, so a resumed run may use others, and the folder may have moved.
-std::string case_fingerprint(Case c) {
-  c.dem.threads = 1;
-  c.lbm.threads = 1;
-  c.output.dir.clear();
-  return emit_case_yaml(c);
-}
 
 json pvd_json(const PvdCollection::Entries& entries) {
   json j = json::array();
@@ -136,6 +128,13 @@ std::string snapshot_name(std::uint64_t cycle) {
 }
 
 }  // namespace
+
+std::string case_fingerprint(Case c) {
+  c.dem.threads = 1;
+  c.lbm.threads = 1;
+  c.output.dir.clear();
+  return emit_case_yaml(c);
+}
 
 std::optional<std::string> checkpoint_dir(const RunFolder& folder) {
   // run.json is written last, after both servers have renamed their files
@@ -415,8 +414,12 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     j["particles_next"] = particles.next_due();
     j["particles_pvd"] = pvd_json(particles.entries());
     j["wall_s"] = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    summary["checkpoint"] = {{"after_stage", next_stage}, {"segments_done", next_segment}, {"cycle", cycle_now}};
+    // The summary a resume starts from: as it will read once this checkpoint
+    // is in place, so an earlier failure to write one does not travel on.
+    const json written = {{"after_stage", next_stage}, {"segments_done", next_segment}, {"cycle", cycle_now}};
     j["summary"] = summary;
+    j["summary"]["checkpoint"] = written;
+    j["summary"].erase("checkpoint_error");
     {
       std::ofstream out(fresh / "run.json", std::ios::trunc);
       out << j.dump(2) << '\n';
@@ -435,6 +438,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     fs::rename(fresh, current);
     archive::sync(folder.dir());
     fs::remove_all(old);
+    summary["checkpoint"] = written;
     summary.erase("checkpoint_error");
     spdlog::info("checkpoint {} at cycle {} in {} ({:.1f} s)",
                  next_segment > 0 ? fmt::format("in stage {}, after {} of its {} segments", next_stage + 1,

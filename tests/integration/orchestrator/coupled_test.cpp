@@ -393,22 +393,39 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
   }
   refused("resume " + quote((tmp.path() / "edited").string()), "is not the case the checkpoint was written for");
   // A run the lattice failed after its last checkpoint: resumed by the build
-  // that wrote it, it would fail there again, so it is refused; a build of an
-  // edited tree ("-dirty") may differ and goes on.
-  fs::copy(cut, tmp.path() / "lattice", fs::copy_options::recursive);
-  std::ofstream(tmp.path() / "lattice" / "summary.json")
-      << R"({"status": "failed", "interrupted_stage": {"cause": "lattice", "ended_by": "the Mach number reached 0.31"}})"
-      << '\n';
+  // that failed (its summary's versions.build), it would fail there again, so
+  // it is refused; another build, or one of an edited tree ("-dirty"), may
+  // differ and goes on.
+  const fs::path lattice = tmp.path() / "lattice";
+  fs::copy(cut, lattice, fs::copy_options::recursive);
+  const auto failed_by = [&](const std::string& build) {
+    nlohmann::json s = {{"status", "failed"},
+                        {"versions", {{"build", build}}},
+                        {"interrupted_stage", {{"cause", "lattice"}, {"ended_by", "the Mach number reached 0.31"}}}};
+    std::ofstream(lattice / "summary.json") << s.dump(1) << '\n';
+  };
+  const std::string this_build = b["versions"]["build"].get<std::string>();
+  failed_by(this_build);
+  if (!this_build.ends_with("-dirty")) {
+    refused("resume " + quote(lattice.string()), "the Mach number reached 0.31");
+    failed_by("0123456789ab");
+  }
+  // Here it goes on through `sweep --skip-done`, which resumes an unfinished
+  // run of the same case (at other thread counts) and keeps its run.log.
+  std::ofstream(lattice / "run.log") << "the session that failed\n";
+  const auto from = nlohmann::json::parse(slurp(lattice / "checkpoint" / "run.json"));
   {
-    auto version = start_orchestrator(tmp.path(), "--version");
-    ASSERT_EQ(finish(version), 0);
+    auto orch = start_orchestrator(tmp.path(), "sweep " + ring + " --set output.dir=" + quote(lattice.string()) +
+                                                   " --set lbm.threads=2 --skip-done");
+    ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
   }
-  if (slurp(tmp.path() / "stdout.txt").find("-dirty") == std::string::npos) {
-    refused("resume " + quote((tmp.path() / "lattice").string()), "the Mach number reached 0.31");
-  } else {
-    auto orch = start_orchestrator(tmp.path(), "resume " + quote((tmp.path() / "lattice").string()));
-    EXPECT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
-  }
+  EXPECT_NE(slurp(tmp.path() / "stdout.txt").find("resumes from"), std::string::npos) << slurp(tmp.path() / "stdout.txt");
+  EXPECT_EQ(slurp(lattice / "run.1.log"), "the session that failed\n");
+  const auto resumed = summary(lattice);
+  EXPECT_EQ(resumed["status"], "ok");
+  ASSERT_FALSE(resumed["resumed"].empty());
+  EXPECT_EQ(resumed["resumed"].back()["cycle"], from["cycle"]);
+  EXPECT_EQ(first_difference(whole / "timeseries.csv", lattice / "timeseries.csv"), "");
 }
 
 }  // namespace

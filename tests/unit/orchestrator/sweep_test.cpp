@@ -1,13 +1,15 @@
 // `orchestrator sweep --skip-done`: when a case's folder counts as holding a
-// finished run of it, and the reason it runs again when not.
+// finished run of it, the reason it runs again when not, and when it resumes.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "bdl/orchestrator/case.hpp"
 #include "bdl/orchestrator/commands.hpp"
+#include "bdl/orchestrator/sand_production.hpp"
 #include "bdl/test/files.hpp"
 
 namespace bdl::orchestrator {
@@ -91,6 +93,53 @@ TEST(Sweep, ALiggghtsRunIsDoneOnlyWithTheSameScriptText) {
   EXPECT_EQ(sweep_rerun_reason(dir.string(), yaml, script + " "), "the LIGGGHTS script differs from the one it ran");
   // A native case does not look at the copy.
   EXPECT_EQ(sweep_rerun_reason(dir.string(), yaml), "");
+}
+
+const std::string kRing = std::string(BDL_SOURCE_DIR) + "/cases/ci/sand_production.yaml";
+
+Case ring_case(const std::vector<std::string>& overrides = {}) {
+  auto r = try_load_case(kRing, overrides);
+  EXPECT_TRUE(r.ok());
+  return *r.value;
+}
+
+// A checkpoint folder as a sand_production run of `c` writes it (run.json last).
+void checkpoint_at(const fs::path& dir, const Case& c, std::uint64_t cycle) {
+  fs::create_directories(dir);
+  std::ofstream(dir / "dem.state") << "dem";
+  std::ofstream(dir / "lbm.state") << "lbm";
+  std::ofstream(dir / "run.json") << nlohmann::json({{"format", 2}, {"case", case_fingerprint(c)}, {"cycle", cycle}})
+                                         .dump();
+}
+
+TEST(Sweep, AnUnfinishedRunOfTheSameCaseWithACheckpointIsResumed) {
+  test::TempDir tmp("bdl-sweep");
+  const Case c = ring_case();
+  const std::string yaml = emit_case_yaml(c);
+  for (const char* status : {"failed", "running"}) {
+    const fs::path dir = tmp.path() / status;
+    finished_run(dir, yaml, status);
+    EXPECT_EQ(sweep_resume_checkpoint(dir.string(), c), "") << status << ": no checkpoint yet";
+    checkpoint_at(dir / "checkpoint", c, 4000);
+    EXPECT_EQ(sweep_resume_checkpoint(dir.string(), c), (dir / "checkpoint").string()) << status;
+    // Killed while swapping a newer one in: the latest whole one.
+    checkpoint_at(dir / "checkpoint.new", c, 6000);
+    EXPECT_EQ(sweep_resume_checkpoint(dir.string(), c), (dir / "checkpoint.new").string()) << status;
+    // Other thread counts change no result; another case is run afresh.
+    EXPECT_EQ(sweep_resume_checkpoint(dir.string(), ring_case({"lbm.threads=2", "dem.threads=2"})),
+              (dir / "checkpoint.new").string())
+        << status;
+    EXPECT_EQ(sweep_resume_checkpoint(dir.string(), ring_case({"lbm.tau=0.7"})), "") << status;
+  }
+  // A finished run is done, not resumed; a folder without a summary has no run.
+  const fs::path ok = tmp.path() / "ok";
+  finished_run(ok, yaml);
+  checkpoint_at(ok / "checkpoint", c, 4000);
+  EXPECT_EQ(sweep_resume_checkpoint(ok.string(), c), "");
+  fs::remove(ok / "summary.json");
+  EXPECT_EQ(sweep_resume_checkpoint(ok.string(), c), "");
+  EXPECT_EQ(sweep_resume_checkpoint((tmp.path() / "none").string(), c), "");
+  EXPECT_FALSE(fs::exists(tmp.path() / "none"));
 }
 
 }  // namespace

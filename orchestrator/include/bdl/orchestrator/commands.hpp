@@ -64,10 +64,20 @@ bool reads_liggghts_script(const Case& c);
 std::string sweep_rerun_reason(const std::string& dir, const std::string& case_yaml,
                                const std::optional<std::string>& liggghts_script = std::nullopt);
 
+// The checkpoint `orchestrator resume` would go on from when `dir` holds an
+// unfinished run of case `c` (summary.json's status "failed" or "running", a
+// checkpoint written for this case as case_fingerprint compares it: the
+// thread counts may differ), or "" when it holds none: a long sweep stopped
+// part way loses no more than a segment of each case it had started.
+std::string sweep_resume_checkpoint(const std::string& dir, const Case& c);
+
 // orchestrator sweep CASE.yaml... [--jobs N] [--skip-done]: one child
 // `orchestrator run` per case, each in its own output folder with its log in
 // run.log there. With --skip-done a case whose folder already holds a
-// finished run of it (sweep_rerun_reason returns "") is not run again.
+// finished run of it (sweep_rerun_reason returns "") is not run again, and
+// one whose folder holds an unfinished run of it with a checkpoint
+// (sweep_resume_checkpoint) is resumed (`orchestrator resume`; the earlier
+// run.log kept as run.1.log, ...).
 int sweep_command(const SweepOptions& options);
 
 // orchestrator report DIR: tools/plot_report.py DIR with /usr/bin/python3.

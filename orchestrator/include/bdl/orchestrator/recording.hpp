@@ -36,6 +36,10 @@ class RunFolder {
   // mistaken for a result of this run.
   void remove_previous_outputs() const;
 
+  // Keeps `stem`.log of an earlier session as `stem`.K.log (the first free K
+  // from 1), so that a resumed run does not overwrite it.
+  void keep_previous_log(const std::string& stem) const;
+
   // Writes `name` whole: to a temporary file first, then renamed over it.
   void write_file(const std::string& name, const std::string& text) const;
 

@@ -62,6 +62,11 @@ bdl::v1::LbmConfig ring_lbm_config(const Case& c, double radius_m, double cavity
 void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder& folder,
                          nlohmann::ordered_json& summary, const CoupledRunOptions& options);
 
+// The case as a checkpoint records and compares it (run.json's "case"): the
+// thread counts do not change a result, so a resumed run may use others, and
+// the folder may have moved.
+std::string case_fingerprint(Case c);
+
 // The folder's checkpoint (checkpoint/, or checkpoint.old/ when a swap was
 // cut short), or none.
 std::optional<std::string> checkpoint_dir(const RunFolder& folder);
