@@ -319,8 +319,8 @@ template <bool kTrt, bool kForce, bool kPsm, d2q9::Op kOp>
 Sums Solver::Impl::sweep_impl(const double* src, double* dst) {
   double max_u2 = 0, mass = 0;
   const int threads = p.threads;
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1) \
-    reduction(max : max_u2) reduction(+ : mass)
+  row_mass.resize(static_cast<std::size_t>(ny));
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1) reduction(max : max_u2)
   for (int j = 1; j < ny - 1; ++j) {
     Sums s{};
     if constexpr (kPsm) {
@@ -344,8 +344,9 @@ Sums Solver::Impl::sweep_impl(const double* src, double* dst) {
       row_span<kTrt, kForce, false, kOp>(src, dst, j, 1, nx - 1, s);
     }
     max_u2 = std::max(max_u2, s.max_u2);
-    mass += s.mass;
+    row_mass[static_cast<std::size_t>(j)] = s.mass;
   }
+  for (int j = 1; j < ny - 1; ++j) mass += row_mass[static_cast<std::size_t>(j)];
   Sums s{max_u2, mass};
   for (auto n : ring) edge_node<kTrt, kForce, kPsm, kOp>(src, dst, n, s);
   return s;

@@ -107,6 +107,11 @@ struct Solver::Impl {
 
   std::uint64_t steps = 0;
   Sums last{};
+  // Each row's mass in the last sweep, summed in row order afterwards: a
+  // reduction over threads would add them in an order that depends on the
+  // thread count, and a resumed run on other threads would differ in the
+  // last digit of the fluid mass.
+  std::vector<double> row_mass;
 
   explicit Impl(const SolverParams& params);
 

@@ -233,6 +233,30 @@ TEST(Solver, ForcesAreBitIdenticalForOneAndTwoThreads) {
   EXPECT_NE(result[0][10][0], 0.0);
 }
 
+// The sweep's fluid mass and Mach number are bit-identical for 1, 2 and 3
+// threads: a resumed run may use other thread counts and must write the same
+// rows (its fluid_mass column). A pressure strip sends a wave through a
+// periodic box so that the rows' masses differ.
+TEST(Solver, TheSweepsMassAndMachAreBitIdenticalForAnyThreadCount) {
+  double mass[3], mach[3];
+  for (int t = 1; t <= 3; ++t) {
+    auto p = box(64, 131);
+    p.periodic_x = p.periodic_y = true;
+    p.pressure_regions.push_back({"strip", false, {0, 0, 64e-3, 3e-3}, 0.0});
+    p.threads = t;
+    Solver s(p);
+    s.set_pressure("strip", 1e-3);  // 3 % of rho c_s^2 here
+    for (int n = 0; n < 300; ++n) s.step();
+    mass[t - 1] = s.swept_fluid_mass_kg();
+    mach[t - 1] = s.max_mach();
+  }
+  for (int t = 2; t <= 3; ++t) {
+    EXPECT_EQ(mass[t - 1], mass[0]) << t << " threads";
+    EXPECT_EQ(mach[t - 1], mach[0]) << t << " threads";
+  }
+  EXPECT_GT(mach[0], 1e-3);
+}
+
 }  // namespace
 }  // namespace bdl::lbm
 
