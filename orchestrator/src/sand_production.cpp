@@ -129,6 +129,18 @@ std::string snapshot_name(std::uint64_t cycle) {
 
 }  // namespace
 
+std::uint64_t LoadRamp::max_chunk() const {
+  if (left_ == 0) return std::numeric_limits<std::uint64_t>::max();
+  return std::min(std::max<std::uint64_t>(1, total_ / 10), left_);
+}
+
+double LoadRamp::advance(std::uint64_t chunk) {
+  if (total_ == 0) return to_;
+  left_ -= std::min(chunk, left_);
+  const double f = 1.0 - static_cast<double>(left_) / static_cast<double>(total_);
+  return from_ + f * (to_ - from_);
+}
+
 std::string case_fingerprint(Case c) {
   c.dem.threads = 1;
   c.lbm.threads = 1;
@@ -481,8 +493,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     // output interval: a sudden step shakes the ring (grains at metres per
     // second, the lattice past Mach 0.1) in a way the study's quasi-static
     // loading does not mean.
-    std::uint64_t ramp_left = std::min(every, per_stage);
-    const std::uint64_t ramp_total = ramp_left;
+    LoadRamp stress_ramp(previous_sigma, sigma, std::min(every, per_stage));
     std::uint64_t stage_start = cycle_now;
     StageRecord st;
     st.stress = sigma;
@@ -491,7 +502,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     if (s == first_stage && first_segment > 0) {
       k0 = first_segment;
       stage_start = in_progress.at("start_cycle").get<std::uint64_t>();
-      ramp_left = in_progress.at("ramp_left").get<std::uint64_t>();
+      stress_ramp = LoadRamp::resumed(previous_sigma, sigma, std::min(every, per_stage),
+                                      in_progress.at("ramp_left").get<std::uint64_t>());
       st.produced = in_progress.at("produced").get<std::uint64_t>();
       st.per_segment = in_progress.at("per_segment").get<std::vector<std::uint64_t>>();
       if (!in_progress.at("mass_drift").is_null()) st.mass_drift = in_progress.at("mass_drift").get<double>();
@@ -528,23 +540,31 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     try {
       for (std::size_t k = k0; k < segments && !stop_now; ++k) {
         const double dp = sch.pressure_ramp_pa[k];
-        lbm.set_pressure("outer", dp);
         // Equal shares; the last segment takes what the division leaves.
         const std::uint64_t share = per_stage / segments + (k + 1 == segments ? per_stage % segments : 0);
+        // The outer pressure goes from the one applied (the segment before,
+        // the last of the stage before, 0 Pa before the first) to dp in about
+        // ten increments over the segment's first output interval, as the
+        // stress does: a step launches a sound wave that the ring focuses on
+        // the cavity (Mach 0.125 after the paper case's step from 6 kPa to 0)
+        // and that the nearly inviscid lattice carries for a whole segment.
+        // Over at most half the segment: the drift is measured over the second.
+        const double dp_from = k > 0 ? sch.pressure_ramp_pa[k - 1] : s > 0 ? sch.pressure_ramp_pa.back() : 0.0;
+        LoadRamp dp_ramp(dp_from, dp, dp_from != dp ? std::min(every, share / 2) : 0);
+        double dp_now = dp;
+        if (!dp_ramp.active()) lbm.set_pressure("outer", dp);
         double segment_mass_mid = 0;
         std::uint64_t segment_done = 0;  // cycles run in this segment (a stop sets `left` to 0, not this)
         for (std::uint64_t left = share; left > 0 && !stop_now;) {
           // Erosion is checked every kErodeEvery cycles (a grain left in the
           // cavity longer would gather speed there); rows every output.every.
           std::uint64_t chunk = std::min({every, left, kErodeEvery});
-          if (ramp_left > 0) {
-            chunk = std::min<std::uint64_t>(chunk, std::max<std::uint64_t>(1, ramp_total / 10));
-            chunk = std::min(chunk, ramp_left);
-            ramp_left -= chunk;  // the ramp's shape follows the requests; the rounding below is a few cycles
-            const double f = 1.0 - static_cast<double>(ramp_left) / static_cast<double>(ramp_total);
-            load.set_stress_pa(previous_sigma + f * (sigma - previous_sigma));
-          } else {
-            load.set_stress_pa(sigma);
+          chunk = std::min({chunk, stress_ramp.max_chunk(), dp_ramp.max_chunk()});
+          // Each ramp's shape follows the requests; the rounding below is a few cycles.
+          load.set_stress_pa(stress_ramp.active() ? stress_ramp.advance(chunk) : sigma);
+          if (dp_ramp.active()) {
+            dp_now = dp_ramp.advance(chunk);
+            lbm.set_pressure("outer", dp_now);
           }
           status = dem.run_coupled(chunk, load, /*frozen=*/false, kMachLimit);
           // What ran (whole exchanges of n_sub), not what was asked.
@@ -611,7 +631,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           last_row = status.cycle();
           TimeseriesRow row = dem_status_row(status);
           row.set("confining_stress", load.stress_pa())
-              .set("pressure_difference", dp)
+              .set("pressure_difference", dp_now)
               .set("produced", static_cast<double>(produced_total))
               .set("max_mach", status.max_mach())
               .set("fluid_mass", status.fluid_mass_kg());
@@ -652,7 +672,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
         if (!stop_now && k + 1 < segments) {
           json stage;
           stage["start_cycle"] = stage_start;
-          stage["ramp_left"] = ramp_left;
+          stage["ramp_left"] = stress_ramp.left();
           stage["produced"] = st.produced;
           stage["per_segment"] = st.per_segment;
           stage["mass_drift"] = st.mass_drift ? json(*st.mass_drift) : json(nullptr);

@@ -44,14 +44,18 @@
 // void ratio settles (2026-12-13: new specimens, denser in the core):
 // unbonded 3, 39, 36 against B2 3, 5, 2; B1 5, 15, 16 with the 8 mm cavity
 // against 3, 40, 29 with the 12 mm one; r_tensile 7.3-15.7 mm against
-// r_shear 16.9-22.3 mm.
+// r_shear 16.9-22.3 mm. Since each change of the outer pressure is ramped
+// (LoadRamp, 2026-12-13): unbonded 18, 25, 3 against B2 6, 2, 0; B1 4, 7, 9
+// with the 8 mm cavity against 17, 24, 0 with the 12 mm one; r_tensile
+// 8.7-15.2 mm against r_shear 18.4-20.8 mm.
 //
 // Every run also checks the numerics (sand production acceptance):
 // the largest Mach number of the run below 0.1, and the fluid mass drift
 // over the second half of each constant-pressure segment below 0.1 %
 // (stages[].fluid_mass_drift, the largest of the level's segments).
 // Measured on the twelve rings: Mach 0.023-0.078, drift 0.006-0.047 %
-// (settled specimens: 0.024-0.072 and 0.005-0.048 %; another realisation
+// (settled specimens: 0.024-0.072 and 0.005-0.048 %; with the pressure
+// ramped, 0.023-0.064 and 0.005-0.026 %; another realisation
 // of them reached 0.1019 in a catastrophic burst, docs/validation.md). At
 // tau = 0.5105 these rings gave 0.035-0.092, and the same recipe with the
 // grains numbered by space (other specimens) up to 0.119; at tau = 0.521,
@@ -72,6 +76,7 @@
 // chance; a lost force scale or a produced grain left in one solver shows
 // as a factor of several. Measured: native 4, 5, 6 and LIGGGHTS 4, 7, 10
 // after the three segments; from the settled packing 2, 3, 4 and 2, 3, 5
+// (the same with the pressure ramped)
 // (4, 5, 9 and 4, 5, 11 at tau = 0.5105; 4, 5, 9 and 4, 7, 13 with
 // tau = 0.521). Beyond
 // 25 kPa they part (measured with tau = 0.521): at 50 kPa native adds 2

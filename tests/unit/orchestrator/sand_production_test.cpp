@@ -1,10 +1,13 @@
 // kind: sand_production, the parts that need no process: the sanding type of
-// a stage from its constant-pressure segments, and the lattice around a ring
+// a stage from its constant-pressure segments, the ramps of its loads, and the lattice around a ring
 // (DESIGN.md section 7: the outer frame outside R + 2 mm, the inner square of
 // half-width 0.9 r_c / sqrt(2)).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
 
 #include "bdl/orchestrator/case.hpp"
 #include "bdl/orchestrator/sand_production.hpp"
@@ -18,6 +21,40 @@ TEST(SandProduction, SandingTypeFollowsTheSegmentsWithProduction) {
   EXPECT_EQ(sanding_type({1, 0, 2, 0, 0}), "semi-continuous");
   EXPECT_EQ(sanding_type({1, 3, 2, 1, 4}), "continuous");
   EXPECT_EQ(sanding_type({}), "none");
+}
+
+// The run asks for max_chunk() cycles at a time (fewer near an erosion check
+// or a row) and applies what advance() returns.
+TEST(SandProduction, ALoadRampReachesItsTargetInTenEqualIncrements) {
+  LoadRamp r(6000.0, 0.0, 10000);
+  std::vector<double> applied;
+  while (r.active()) {
+    const auto chunk = r.max_chunk();
+    EXPECT_EQ(chunk, 1000u);
+    applied.push_back(r.advance(chunk));
+  }
+  ASSERT_EQ(applied.size(), 10u);
+  for (std::size_t k = 0; k < applied.size(); ++k) EXPECT_DOUBLE_EQ(applied[k], 6000.0 - 600.0 * static_cast<double>(k + 1)) << k;
+  EXPECT_EQ(applied.back(), 0.0);
+  EXPECT_EQ(r.max_chunk(), std::numeric_limits<std::uint64_t>::max());
+
+  // Shorter chunks follow the same line; the last one is cut to what is left.
+  LoadRamp s(0.0, 1500.0, 1000);
+  EXPECT_DOUBLE_EQ(s.advance(250), 375.0);
+  EXPECT_EQ(s.left(), 750u);
+  EXPECT_EQ(s.max_chunk(), 100u);
+  EXPECT_DOUBLE_EQ(s.advance(700), 1425.0);
+  EXPECT_EQ(s.max_chunk(), 50u);
+  EXPECT_DOUBLE_EQ(s.advance(50), 1500.0);
+  EXPECT_FALSE(s.active());
+
+  // No ramp: the target at once. Resumed: where the checkpoint left it.
+  LoadRamp none(1500.0, 1500.0, 0);
+  EXPECT_FALSE(none.active());
+  EXPECT_EQ(none.advance(500), 1500.0);
+  LoadRamp back = LoadRamp::resumed(50e3, 100e3, 10000, 4000);
+  EXPECT_EQ(back.left(), 4000u);
+  EXPECT_DOUBLE_EQ(back.advance(1000), 50e3 + 0.7 * 50e3);
 }
 
 TEST(SandProduction, RingLatticeHasTheTwoPressureRegionsOfTheDesign) {

@@ -10,7 +10,10 @@
 // 0.9 r_c / sqrt(2) in the cavity, the lattice reaching 3 mm beyond the
 // frame's inner edge. For each confining stress of the schedule,
 // cycles_per_stage DEM cycles with the outer pressure stepping through
-// pressure_ramp in equal shares (inner at 0); every output.every cycles the
+// pressure_ramp in equal shares (inner at 0), each change (the stress's too)
+// reached in ten increments over the first output interval of its segment
+// (stage; for the pressure at most half the segment), the row's
+// pressure_difference the one applied (LoadRamp); every output.every cycles the
 // grains whose centres lie in the cavity are produced (removed from both
 // solvers, one events.csv row each), the bond breaks are logged, and a
 // timeseries.csv row is written.
@@ -37,7 +40,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,6 +57,32 @@ namespace bdl::orchestrator {
 class DemLink;
 class LbmLink;
 class RunFolder;
+
+// A load changed from `from` to `to` over `cycles` DEM cycles in about ten
+// increments (the confining stress at a stage's start, the outer pressure at
+// a segment's): a step would shake the ring and send a sound wave through the
+// lattice that the study's quasi-static loading does not mean. The run asks
+// for at most max_chunk() cycles, then applies advance(cycles run): the value
+// at the chunk's end, `to` once the ramp is over. Pa.
+class LoadRamp {
+ public:
+  LoadRamp(double from, double to, std::uint64_t cycles) : from_(from), to_(to), total_(cycles), left_(cycles) {}
+  // The ramp as a checkpoint left it, `left` of its `cycles` still to run.
+  static LoadRamp resumed(double from, double to, std::uint64_t cycles, std::uint64_t left) {
+    LoadRamp r(from, to, cycles);
+    r.left_ = std::min(left, cycles);
+    return r;
+  }
+  bool active() const { return left_ > 0; }
+  std::uint64_t left() const { return left_; }
+  // The longest chunk that keeps to the increments (no limit once over).
+  std::uint64_t max_chunk() const;
+  double advance(std::uint64_t chunk);
+
+ private:
+  double from_, to_;
+  std::uint64_t total_, left_;
+};
 
 // "none", "transient", "semi-continuous" or "continuous" from the grains
 // produced in each constant-pressure segment of a stage.
