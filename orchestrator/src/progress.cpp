@@ -25,8 +25,9 @@ std::string format_duration(double s) {
     const int m = static_cast<int>(s / 60);
     std::snprintf(buf, sizeof buf, "%d min %02d s", m, static_cast<int>(s - 60 * m));
   } else {
-    const int h = static_cast<int>(s / 3600);
-    std::snprintf(buf, sizeof buf, "%d h %02d min", h, static_cast<int>((s - 3600 * h) / 60));
+    // In doubles: an estimate of years (a rate near zero) must not overflow an int.
+    const double h = std::floor(s / 3600);
+    std::snprintf(buf, sizeof buf, "%.0f h %02d min", h, static_cast<int>((s - 3600 * h) / 60));
   }
   return buf;
 }

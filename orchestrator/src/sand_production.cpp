@@ -664,7 +664,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
                                       "produced {}, {:.0f} cycles/s, {} left",
                                       s + 1, sch.confining_stress_pa.size(), sigma / 1e3, dp, done, total_cycles,
                                       produced_total, rate,
-                                      format_duration(static_cast<double>(total_cycles - done) /
+                                      // `done` can pass the total by the rounding to whole exchanges.
+                                      format_duration(static_cast<double>(done < total_cycles ? total_cycles - done : 0) /
                                                       std::max(rate, 1e-9))));
         }
         // After every segment the stage goes on from (its end has the

@@ -7,6 +7,7 @@ add_executable(orchestrator_unit_tests
   child_process_test.cpp
   dem_link_test.cpp
   poiseuille_test.cpp
+  progress_test.cpp
   run_test.cpp
   permeability_test.cpp
   recording_test.cpp
