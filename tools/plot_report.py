@@ -283,6 +283,14 @@ def plot_permeability(run: Run) -> list[Path]:
 
 # --------------------------------------------------------------------------- sand production
 
+def counts_from_zero(ax):
+    """A count's axis starts at 0 (a hair below, so that a line at 0 shows) and
+    is at least 1 high: a run that produced nothing reads as a line on the
+    floor, not as one in the middle of -0.04 to 0.04."""
+    top = max(ax.get_ylim()[1], 1.0)
+    ax.set_ylim(-0.03 * top, top)
+
+
 TIMESERIES = ["cycle", "time", "confining_stress", "pressure_difference", "produced", "mean_stress",
               "sxx", "syy", "sxy", "bonds_intact", "bonds_broken_tensile", "bonds_broken_shear",
               "r_tensile", "r_shear", "max_mach", "kinetic_energy"]
@@ -315,6 +323,7 @@ def plot_timeseries(run: Run) -> list[Path]:
     if has_data(d.get("produced")):
         a2.plot(c, d["produced"], "-", color="tab:red")
     a2.set_ylabel("produced grains")
+    counts_from_zero(a2)
     a2.grid(True, alpha=0.3)
     for key in ("initiation_stress", "catastrophic_stress"):
         v = run.summary.get(key)
@@ -364,6 +373,7 @@ def plot_stages(run: Run) -> list[Path]:
             a1.plot([sigma[k]], [produced[k]], marker, mfc="none", mec="black", ms=12, label=label)
     a1.set_xlabel("confining stress (kPa)")
     a1.set_ylabel("produced grains (cumulative)")
+    counts_from_zero(a1)
     a1.grid(True, alpha=0.3)
     if len(a1.get_lines()) > 1:
         a1.legend(loc="upper left")
@@ -661,6 +671,7 @@ def plot_sanding_comparison(parent: Path, runs: list[Run]) -> list[Path]:
         return []
     ax.set_xlabel("confining stress (kPa)")
     ax.set_ylabel("produced grains (cumulative)")
+    counts_from_zero(ax)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
     ax.set_title("sand production against stress (square: initiation, circle: catastrophic)")
