@@ -306,6 +306,32 @@ int finish(ChildProcess& orch) {
   return st->code;
 }
 
+// Starts the orchestrator with `args` in `cwd` and stops it (SIGTERM) 300 ms
+// after the run in `folder` has written a checkpoint with `stages` stages and
+// then `segments` segments done, before its end (`whole_rows`: the rows of
+// the run never stopped). While it runs, summary.json holds its completed
+// stages, as a run killed without warning would leave it.
+void stop_after(const fs::path& cwd, const fs::path& folder, const std::string& args, int stages, int segments,
+                std::size_t whole_rows) {
+  auto orch = start_orchestrator(cwd, args);
+  const auto written = [&] {
+    const auto j = nlohmann::json::parse(slurp(folder / "checkpoint" / "run.json"), nullptr, false);
+    if (!j.is_object()) return false;
+    const int done = j.value("next_stage", 0), part = j.value("next_segment", 0);
+    return done > stages || (done == stages && part >= segments);
+  };
+  for (int k = 0; k < 6000 && !written(); ++k) std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(written()) << args << ": " << slurp(cwd / "stderr.txt");
+  std::this_thread::sleep_for(300ms);
+  const auto mid = summary(folder);
+  EXPECT_EQ(mid["status"], "running");
+  EXPECT_GE(mid["stages"].size(), static_cast<std::size_t>(stages));
+  orch.send_signal(SIGTERM);
+  ASSERT_EQ(finish(orch), 128 + SIGTERM) << slurp(cwd / "stderr.txt");
+  EXPECT_EQ(summary(folder)["status"], "failed");
+  ASSERT_LT(rows(folder / "timeseries.csv"), whole_rows) << "the run was not cut short";
+}
+
 // sand_production.hpp, "Checkpoints": stopped in its second stage after a
 // checkpoint within it (SIGTERM, as a batch queue's time limit sends), resumed,
 // stopped again in its third after the checkpoint at a stage's end, and
@@ -326,32 +352,12 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
     ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
   }
   ASSERT_EQ(summary(whole)["stages"].size(), 3u);
-  // Started, and stopped 300 ms after a checkpoint with `stages` stages and
-  // then `segments` segments done.
-  const auto stop_after = [&](const std::string& args, int stages, int segments) {
-    auto orch = start_orchestrator(tmp.path(), args);
-    const auto written = [&] {
-      const auto j = nlohmann::json::parse(slurp(cut / "checkpoint" / "run.json"), nullptr, false);
-      if (!j.is_object()) return false;
-      const int done = j.value("next_stage", 0), part = j.value("next_segment", 0);
-      return done > stages || (done == stages && part >= segments);
-    };
-    for (int k = 0; k < 6000 && !written(); ++k) std::this_thread::sleep_for(20ms);
-    ASSERT_TRUE(written()) << args << ": " << slurp(tmp.path() / "stderr.txt");
-    std::this_thread::sleep_for(300ms);
-    // A run killed without warning would leave this: its completed stages.
-    const auto mid = summary(cut);
-    EXPECT_EQ(mid["status"], "running");
-    EXPECT_GE(mid["stages"].size(), static_cast<std::size_t>(stages));
-    orch.send_signal(SIGTERM);
-    ASSERT_EQ(finish(orch), 128 + SIGTERM) << slurp(tmp.path() / "stderr.txt");
-    EXPECT_EQ(summary(cut)["status"], "failed");
-    ASSERT_LT(rows(cut / "timeseries.csv"), rows(whole / "timeseries.csv")) << "the run was not cut short";
-  };
   // Stopped in its second level; resumed and stopped again in its third (the
   // resumed session's own checkpoint); resumed to the end.
-  ASSERT_NO_FATAL_FAILURE(stop_after("run " + ring + " --out " + quote(cut.string()), 1, 1));
-  ASSERT_NO_FATAL_FAILURE(stop_after("resume " + quote(cut.string()) + " --set dem.threads=2", 2, 0));
+  ASSERT_NO_FATAL_FAILURE(stop_after(tmp.path(), cut, "run " + ring + " --out " + quote(cut.string()), 1, 1,
+                                     rows(whole / "timeseries.csv")));
+  ASSERT_NO_FATAL_FAILURE(stop_after(tmp.path(), cut, "resume " + quote(cut.string()) + " --set dem.threads=2", 2, 0,
+                                     rows(whole / "timeseries.csv")));
   {
     auto orch = start_orchestrator(tmp.path(), "resume " + quote(cut.string()));
     ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
@@ -426,6 +432,40 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
   ASSERT_FALSE(resumed["resumed"].empty());
   EXPECT_EQ(resumed["resumed"].back()["cycle"], from["cycle"]);
   EXPECT_EQ(first_difference(whole / "timeseries.csv", lattice / "timeseries.csv"), "");
+}
+
+// The largest fluid mass drift of a stage (stages[].fluid_mass_drift) is kept
+// over its segments: a run stopped after the first segment of a stage, whose
+// drift is the stage's largest (the outer pressure falling from 3 kPa to 0 in
+// the second), and resumed gives the stage the drift of the run never stopped.
+// Rows every 500 cycles measure the drift in each segment's second half.
+TEST(Coupled, AResumedRunKeepsTheDriftOfTheStageInProgress) {
+  TempDir tmp;
+  const fs::path whole = tmp.path() / "whole", cut = tmp.path() / "cut";
+  const std::string ring = small_ring_case() +
+                           " --set output.every=500 --set 'schedule.confining_stress=[50e3, 100e3]'"
+                           " --set 'schedule.pressure_ramp=[3000, 3000]'";
+  {
+    auto orch = start_orchestrator(tmp.path(), "run " + ring + " --out " + quote(whole.string()));
+    ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
+  }
+  const auto a = summary(whole);
+  ASSERT_EQ(a["stages"].size(), 2u);
+  ASSERT_TRUE(a["stages"][1]["fluid_mass_drift"].is_number()) << a["stages"][1];
+  ASSERT_NO_FATAL_FAILURE(stop_after(tmp.path(), cut, "run " + ring + " --out " + quote(cut.string()), 1, 1,
+                                     rows(whole / "timeseries.csv")));
+  const auto ck = nlohmann::json::parse(slurp(cut / "checkpoint" / "run.json"));
+  ASSERT_EQ(ck["next_stage"], 1);
+  ASSERT_EQ(ck["next_segment"], 1);
+  // The premise: the stage's drift is its first segment's, in the checkpoint.
+  ASSERT_EQ(ck["stage_in_progress"]["mass_drift"], a["stages"][1]["fluid_mass_drift"]);
+  {
+    auto orch = start_orchestrator(tmp.path(), "resume " + quote(cut.string()));
+    ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
+  }
+  const auto b = summary(cut);
+  EXPECT_EQ(b["stages"], a["stages"]);
+  EXPECT_EQ(first_difference(whole / "timeseries.csv", cut / "timeseries.csv"), "");
 }
 
 }  // namespace
