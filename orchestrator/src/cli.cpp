@@ -293,8 +293,15 @@ int sweep_command(const SweepOptions& o) {
       so.program = self;
       if (resume[next]) {
         // The checkpoint holds the case; of the overrides only the thread
-        // counts may differ from it, and a resume takes them anew.
-        RunFolder(it.dir).keep_previous_log("run");
+        // counts may differ from it, and a resume takes them anew. The log
+        // of the earlier session is kept unless a run holds the folder now
+        // (its resume then refuses the folder with one line).
+        try {
+          RunFolder folder(it.dir);
+          folder.claim();
+          folder.keep_previous_log("run");
+        } catch (const std::exception&) {
+        }
         so.args = {"resume", it.dir, "--set", "dem.threads=" + std::to_string(it.resumable->dem.threads),
                    "--set", "lbm.threads=" + std::to_string(it.resumable->lbm.threads)};
       } else {

@@ -91,7 +91,6 @@ struct StageRecord {
 // stage run.
 constexpr int kCheckpointFormat = 2;
 
-
 json pvd_json(const PvdCollection::Entries& entries) {
   json j = json::array();
   for (const auto& [t, file] : entries) j.push_back({t, file});
