@@ -538,6 +538,10 @@ const Schema& schema() {
            "extension, ring: once compacted, boundary loads without a resultant");
     t.leaf("dem.specimen.drill_loose", BDL_ACC(dem.specimen.drill_loose), "",
            "extension, ring: drilling also takes out the grains without a bond at the face");
+    t.leaf("dem.specimen.boundary_speed_limit", BDL_ACC(dem.specimen.boundary_speed_limit_m_s), "m/s",
+           "extension, ring (native): a boundary grain moving along its load faster than this is not loaded; "
+           "omitted = no limit")
+        .gt(0);
     t.leaf("dem.specimen.width", BDL_ACC(dem.specimen.width_m), "m", "rectangle")
         .gt(0).required(bit(Kind::biaxial) | bit(Kind::ucs));
     t.leaf("dem.specimen.height", BDL_ACC(dem.specimen.height_m), "m", "rectangle")
@@ -1113,6 +1117,8 @@ class Loader {
       if (good({"dem.bond"}) && d.bond)
         fail("dem.bond", "not available with dem.backend liggghts: LIGGGHTS-PUBLIC has no breakable bond model "
                          "(leave dem.bond out, or use dem.backend native)");
+      if (good({"dem.specimen.boundary_speed_limit"}) && d.specimen.boundary_speed_limit_m_s)
+        fail("dem.specimen.boundary_speed_limit", "not available with dem.backend liggghts (native only)");
       if (good({"dem.particles.shape"}) && d.particles.shape.type != ShapeType::circle)
         fail("dem.particles.shape", "must be {circle: true} with dem.backend liggghts (its grains are spheres)");
       if (kind == Kind::biaxial || kind == Kind::ucs)

@@ -238,6 +238,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     specimen["cavity_diameter_m"] = c.dem.specimen.cavity_diameter_m;
     specimen["balanced_load"] = c.dem.specimen.balanced_load;
     specimen["drill_loose"] = c.dem.specimen.drill_loose;
+    specimen["boundary_speed_limit_m_s"] =
+        c.dem.specimen.boundary_speed_limit_m_s ? json(*c.dem.specimen.boundary_speed_limit_m_s) : json(nullptr);
     specimen["grains_drilled_loose"] = prep.drilled_loose();
     specimen["bond_model"] = c.dem.bond ? json(std::string(to_string(c.dem.bond->model))) : json(nullptr);
     specimen["bond_shear_law"] = c.dem.bond ? json(std::string(to_string(c.dem.bond->shear_law))) : json(nullptr);
@@ -488,6 +490,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     v1::DemLoad load;
     load.set_kind(v1::DemLoad::KIND_RING_STRESS);
     load.set_stress_pa(sigma);
+    load.set_boundary_speed_limit_m_s(c.dem.specimen.boundary_speed_limit_m_s.value_or(0.0));
     // The new stress is reached in about ten increments over the stage's first
     // output interval: a sudden step shakes the ring (grains at metres per
     // second, the lattice past Mach 0.1) in a way the study's quasi-static
@@ -659,9 +662,11 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           }
           const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           const double rate = static_cast<double>(done - done_before) / std::max(elapsed, 1e-9);
-          progress.update(fmt::format("sand production: stage {}/{} ({:.0f} kPa), dp {:.0f} Pa, cycle {}/{}, "
-                                      "produced {}, {:.0f} cycles/s, {} left",
-                                      s + 1, sch.confining_stress_pa.size(), sigma / 1e3, dp, done, total_cycles,
+          // The cycle as in the rows (preparation included); the share done counts the schedule's alone.
+          progress.update(fmt::format("sand production: stage {}/{} ({:.0f} kPa), dp {:.0f} Pa, cycle {} "
+                                      "(schedule {}/{}), produced {}, {:.0f} cycles/s, {} left",
+                                      s + 1, sch.confining_stress_pa.size(), sigma / 1e3, dp, status.cycle(), done,
+                                      total_cycles,
                                       produced_total, rate,
                                       // `done` can pass the total by the rounding to whole exchanges.
                                       format_duration(static_cast<double>(done < total_cycles ? total_cycles - done : 0) /

@@ -96,6 +96,7 @@ struct NativeBackend::Impl {
   // between coupling exchanges).
   std::vector<double> boundary_fx, boundary_fy;
   std::vector<double> hydro_fx, hydro_fy, hydro_t;
+  std::vector<std::size_t> loaded;  // indices of the grains with a boundary part
   std::uint64_t reloaded_at = 0;
   bool reload_due = true;
   std::optional<double> ring_stress;  // of the last run, when it loaded the ring
@@ -174,6 +175,20 @@ struct NativeBackend::Impl {
       fy[k] = boundary_fy[k] + hydro_fy[k];
       t[k] = hydro_t[k];
     }
+    find_loaded();
+  }
+
+  void find_loaded() {
+    loaded.clear();
+    const std::size_t n = std::min({boundary_fx.size(), boundary_fy.size(), world ? world->size() : 0});
+    for (std::size_t k = 0; k < n; ++k)
+      if (boundary_fx[k] != 0 || boundary_fy[k] != 0) loaded.push_back(k);
+  }
+
+  // Load::boundary_speed_limit: the boundary part of each loaded grain that
+  // does not outrun it (the external forces are composed again every step).
+  void limit_load_speed(double speed) {
+    dem::limit_load_speed(*world, {boundary_fx, boundary_fy, hydro_fx, hydro_fy}, loaded, speed);
   }
 
   void update_wall_lengths() {
@@ -399,6 +414,8 @@ void NativeBackend::run(std::uint64_t cycles, const Load& load, double time_step
       if (m.kind != SpecimenKind::ring)
         throw std::invalid_argument("dem_adapter: RING_STRESS needs a ring specimen");
       if (!(load.stress >= 0)) throw std::invalid_argument("dem_adapter: ring stress must be >= 0");
+      if (!(load.boundary_speed_limit >= 0) || !std::isfinite(load.boundary_speed_limit))
+        throw std::invalid_argument("dem_adapter: the boundary speed limit must be >= 0 m/s (0: none)");
       break;
     case LoadKind::walls:
       if (m.kind != SpecimenKind::rectangle)
@@ -426,6 +443,7 @@ void NativeBackend::run(std::uint64_t cycles, const Load& load, double time_step
   }
   m.ring_stress = load.kind == LoadKind::ring_stress ? std::optional<double>(load.stress) : std::nullopt;
   m.last_dt = dt;
+  const double speed_limit = load.kind == LoadKind::ring_stress ? load.boundary_speed_limit : 0.0;
   // Re-detection runs on the world's cycle count, so that a coupled run's
   // short calls (n_sub cycles each) keep the same rhythm as one long call.
   for (std::uint64_t k = 0; k < cycles; ++k) {
@@ -442,6 +460,7 @@ void NativeBackend::run(std::uint64_t cycles, const Load& load, double time_step
         m.reload_due = false;
       }
     }
+    if (speed_limit > 0) m.limit_load_speed(speed_limit);
     w.step(dt);
   }
 }
@@ -635,6 +654,7 @@ Prepared NativeBackend::load(archive::Reader& in) {
   if (n.kind == SpecimenKind::ring && !n.ring) throw archive::Error(in.path().string() + ": a ring without its boundary");
   if (n.absorbed > n.world->events().size() || n.reported > n.world->events().size())
     throw archive::Error(in.path().string() + ": event counts beyond the events");
+  n.find_loaded();  // the world's external forces are read back as they were written
   Prepared out;
   out.grains = n.world->size();
   out.dt_dem0 = n.dt0;

@@ -193,6 +193,7 @@ Load load_from_wire(const v1::DemLoad& l) {
     default: invalid("dem_adapter: unknown load kind " + std::to_string(l.kind()));
   }
   out.stress = l.stress_pa();
+  out.boundary_speed_limit = l.boundary_speed_limit_m_s();
   for (const auto& w : l.walls()) {
     WallLoad wl;
     switch (w.mode()) {

@@ -464,6 +464,9 @@ void LiggghtsBackend::run(std::uint64_t cycles, const Load& load, double time_st
     case LoadKind::ring_stress:
       if (m.kind != SpecimenKind::ring) invalid("RING_STRESS needs a ring specimen");
       if (!(load.stress >= 0)) invalid("ring stress must be >= 0");
+      // The boundary forces are handed to LIGGGHTS once per chunk of up to
+      // kReloadEvery cycles; a limit needs them set again every step.
+      if (load.boundary_speed_limit != 0) invalid("the liggghts backend has no boundary speed limit (native only)");
       break;
     case LoadKind::walls: invalid("the liggghts backend has no walls to load (rectangle specimens are native only)");
     case LoadKind::none: break;

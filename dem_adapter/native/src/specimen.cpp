@@ -512,6 +512,28 @@ double RingBoundary::total_share() const {
   return s;
 }
 
+std::size_t limit_load_speed(World& world, const LoadParts& p, std::span<const std::size_t> loaded, double speed) {
+  if (!(speed > 0) || !std::isfinite(speed))
+    throw std::invalid_argument("load speed limit: the speed must be > 0 m/s, not " + std::to_string(speed));
+  const std::size_t n = world.size();
+  if (p.boundary_fx.size() < n || p.boundary_fy.size() < n || p.other_fx.size() < n || p.other_fy.size() < n)
+    throw std::invalid_argument("load speed limit: load parts for fewer grains than the world's " + std::to_string(n));
+  auto fx = world.fx_ext();
+  auto fy = world.fy_ext();
+  const auto vx = world.vx(), vy = world.vy();
+  std::size_t unloaded = 0;
+  for (const std::size_t i : loaded) {
+    if (i >= n) throw std::invalid_argument("load speed limit: grain index " + std::to_string(i) + " out of range");
+    const double bx = p.boundary_fx[i], by = p.boundary_fy[i];
+    // v . f > speed |f|: the speed along the load, without dividing by |f|.
+    const bool outruns = vx[i] * bx + vy[i] * by > speed * std::hypot(bx, by);
+    fx[i] = outruns ? p.other_fx[i] : bx + p.other_fx[i];
+    fy[i] = outruns ? p.other_fy[i] : by + p.other_fy[i];
+    unloaded += outruns ? 1 : 0;
+  }
+  return unloaded;
+}
+
 double ring_void_ratio(const World& world, const RingBoundary& boundary) {
   const double s = solid_area(world);
   return (boundary.area(world) - s) / s;

@@ -374,6 +374,57 @@ TEST(AdapterService, TheBondModelAndTheBalancedLoadsReachTheDem) {
   EXPECT_NE(contact.second, balanced.second);
 }
 
+// dem.specimen.boundary_speed_limit reaches the DEM: an unbonded ring of 80
+// grains whose load jumps from 12.5 to 400 kPa rushes in; with its boundary
+// grains held to 0.05 m/s along their loads, it moves far slower. The limit
+// is range-checked.
+TEST(AdapterService, TheBoundarySpeedLimitReachesTheDem) {
+  auto peak_kinetic_energy = [](double limit) {
+    Fixture f;
+    f.configure(config(80, 0));
+    EXPECT_TRUE(f.prepare(ring(false, true)).has_dem_prepared()) << f.rep.DebugString();
+    v1::DemLoad l = ring_stress(400e3);
+    l.set_boundary_speed_limit_m_s(limit);
+    double peak = 0;
+    for (int k = 0; k < 20; ++k) peak = std::max(peak, f.run(50, l).dem_status().kinetic_energy_j());
+    return peak;
+  };
+  const double free = peak_kinetic_energy(0), limited = peak_kinetic_energy(0.05);
+  std::cout << "[ measured ] peak kinetic energy after a jump to 400 kPa: " << free << " J free, " << limited
+            << " J with the boundary held to 0.05 m/s\n";
+  EXPECT_LT(limited, 0.1 * free);
+  Fixture f;
+  f.configure(config(80, 0));
+  ASSERT_TRUE(f.prepare(ring(false, true)).has_dem_prepared());
+  v1::DemLoad bad = ring_stress(20e3);
+  bad.set_boundary_speed_limit_m_s(-1);
+  EXPECT_THROW(f.run(10, bad), RequestError);
+}
+
+// A checkpoint written while the limit holds grains back runs on to the bit:
+// which grains carry a boundary load is found again from the state read back.
+TEST(AdapterService, ACheckpointReadBackRunsOnUnderTheBoundarySpeedLimit) {
+  const std::string path = testing::TempDir() + "adapter_service_speed_limit.state";
+  v1::DemLoad l = ring_stress(400e3);
+  l.set_boundary_speed_limit_m_s(0.05);
+  Fixture a;
+  a.configure(config(80, 0));
+  ASSERT_TRUE(a.prepare(ring(false, true)).has_dem_prepared());
+  a.run(120, l);  // the first re-detection at the new stress, then 120 cycles of the rush
+  v1::Request save;
+  save.mutable_save_state()->set_path(path);
+  ASSERT_TRUE(a.send(save).has_ack());
+  a.run(300, l);
+  const auto xa = a.state().dem_state();
+  Fixture b;
+  b.configure(config(80, 0));
+  v1::Request load;
+  load.mutable_load_state()->set_path(path);
+  ASSERT_TRUE(b.send(load).has_dem_prepared());
+  b.run(300, l);
+  EXPECT_EQ(xa.SerializeAsString(), b.state().dem_state().SerializeAsString());
+}
+
 // dem.bond.shear_law reaches the DEM: 20 N bonds under 60 kPa, where a
 // contact carries more than that; bonds that add friction to their strength
 // lose fewer of them in shear.

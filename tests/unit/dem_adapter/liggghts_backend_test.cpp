@@ -159,6 +159,10 @@ TEST(LiggghtsBackend, ARingsAveragedStressMatchesItsBoundaryLoad) {
   std::size_t inside = 0;
   for (std::size_t k = 0; k < st.id.size(); ++k) inside += std::hypot(st.x[k], st.y[k]) < 3e-3 ? 1 : 0;
   std::printf("discs with their centre in the cavity after 5000 cycles: %zu of %zu\n", inside, st.id.size());
+  // The boundary speed limit is native only: the loads reach LIGGGHTS once per re-detection.
+  Load limited = load;
+  limited.boundary_speed_limit = 0.5;
+  EXPECT_THROW(b.run(10, limited, 0), std::invalid_argument);
 }
 
 TEST(LiggghtsBackend, RefusesWhatLiggghtsPublicCannotDo) {

@@ -220,6 +220,86 @@ TEST(Specimen, OnlyTheLooseGrainsAtTheFaceAreTakenOut) {
   EXPECT_EQ(w.bonds_intact(), 1u);
 }
 
+// limit_load_speed: a lone octagon of 19 g under 300 N (a boundary grain's
+// load at 100 kPa) runs away at tens of m/s in 2000 steps; with a limit of
+// 0.5 m/s its speed along the load never passes the limit by more than one
+// step's gain (F / m * dt, 0.02 m/s), and reaches it. The other part (a
+// fluid force across the load) keeps acting throughout.
+TEST(Specimen, AGrainThatOutrunsItsLoadIsNotLoaded) {
+  constexpr double kDt = 1.3333e-6, kLoad = 300, kLimit = 0.5, kOther = 1.0;
+  struct Run {
+    double peak = 0, last = 0, across = 0;  // m/s: along the load (peak, end), across it (end)
+    std::size_t unloaded_steps = 0;
+    double mass = 0;
+  };
+  const auto run = [&](double limit) {
+    World w(WorldParams{});
+    w.add_grain(Shape::regular_polygon(8, 3e-3), {0.05, 0, 0});
+    const std::vector<double> bfx{-kLoad}, bfy{0.0}, ofx{0.0}, ofy{kOther};
+    const std::vector<std::size_t> loaded{0};
+    Run r;
+    r.mass = w.mass()[0];
+    for (int k = 0; k < 2000; ++k) {
+      if (limit > 0) {
+        r.unloaded_steps += limit_load_speed(w, {bfx, bfy, ofx, ofy}, loaded, limit);
+      } else {
+        w.fx_ext()[0] = bfx[0] + ofx[0];
+        w.fy_ext()[0] = bfy[0] + ofy[0];
+      }
+      w.step(kDt);
+      r.peak = std::max(r.peak, -w.vx()[0]);
+    }
+    r.last = -w.vx()[0];
+    r.across = w.vy()[0];
+    return r;
+  };
+  const Run free = run(0), limited = run(kLimit);
+  const double gain = kLoad / free.mass * kDt;
+  std::cout << "[ measured ] along the load: free " << free.peak << " m/s, limited peak " << limited.peak
+            << " m/s (limit " << kLimit << ", one step " << gain << "), unloaded in " << limited.unloaded_steps
+            << " of 2000 steps\n";
+  EXPECT_GT(free.peak, 20 * kLimit);
+  EXPECT_LE(limited.peak, kLimit + gain);
+  EXPECT_GE(limited.last, kLimit);
+  EXPECT_GT(limited.unloaded_steps, 1000u);
+  // The part across the load is the same with and without the limit.
+  EXPECT_NEAR(limited.across, free.across, 1e-12);
+  EXPECT_GT(limited.across, 0.0);
+}
+
+// Which grains limit_load_speed unloads: only those moving along their load
+// faster than the limit; one as fast against it, or slower along it, keeps
+// boundary + other exactly.
+TEST(Specimen, OnlyAGrainFasterAlongItsLoadThanTheLimitIsUnloaded) {
+  World w(WorldParams{});
+  const auto at = [&](double x, double vx) {
+    return w.add_grain(Shape::regular_polygon(8, 3e-3), {x, 0.05, 0}, {vx, 0}, 0);
+  };
+  at(0.00, -0.6);  // along its load (-x), faster than 0.5 m/s
+  at(0.01, -0.4);  // along, slower
+  at(0.02, 0.6);   // against, faster
+  at(0.03, -0.6);  // as fast along, but not among the loaded
+  const std::vector<double> bfx{-100, -100, -100, -100}, bfy{-50, -50, -50, -50};
+  const std::vector<double> ofx{1, 2, 3, 4}, ofy{5, 6, 7, 8};
+  const std::vector<std::size_t> loaded{0, 1, 2};
+  // -0.6 m/s along -x is 0.537 m/s along a load of (-100, -50).
+  EXPECT_EQ(limit_load_speed(w, {bfx, bfy, ofx, ofy}, loaded, 0.5), 1u);
+  EXPECT_EQ(w.fx_ext()[0], 1.0);
+  EXPECT_EQ(w.fy_ext()[0], 5.0);
+  EXPECT_EQ(w.fx_ext()[1], -98.0);
+  EXPECT_EQ(w.fy_ext()[1], -44.0);
+  EXPECT_EQ(w.fx_ext()[2], -97.0);
+  EXPECT_EQ(w.fy_ext()[2], -43.0);
+  EXPECT_EQ(w.fx_ext()[3], 0.0);  // untouched
+  // At 0.55 m/s the same grain is within the limit.
+  EXPECT_EQ(limit_load_speed(w, {bfx, bfy, ofx, ofy}, loaded, 0.55), 0u);
+  EXPECT_EQ(w.fx_ext()[0], -99.0);
+  EXPECT_THROW(limit_load_speed(w, {bfx, bfy, ofx, ofy}, loaded, 0.0), std::invalid_argument);
+  EXPECT_THROW(limit_load_speed(w, {bfx, bfy, ofx, ofy}, std::vector<std::size_t>{4}, 0.5), std::invalid_argument);
+  const std::vector<double> short_part{0, 0};
+  EXPECT_THROW(limit_load_speed(w, {short_part, bfy, ofx, ofy}, loaded, 0.5), std::invalid_argument);
+}
+
 // ring_outline: discs whose centres lie on a circle reach equally far in
 // every sector; on an axis-aligned square the diagonal sectors reach farther
 // than the axis ones, and the other way round for the square turned by 45

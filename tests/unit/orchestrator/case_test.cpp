@@ -321,6 +321,15 @@ TEST(CaseLoad, CrossChecks) {
       << joined(octagons);
   const auto discs = try_parse_case(lg + "  particles: {shape: {circle: true}}\n", "c.yaml");
   EXPECT_TRUE(discs.ok()) << joined(discs);
+  const auto limited = try_parse_case(lg + "  particles: {shape: {circle: true}}\n  specimen: {boundary_speed_limit: 0.5}\n",
+                                      "c.yaml");
+  EXPECT_NE(joined(limited).find("'dem.specimen.boundary_speed_limit': not available with dem.backend liggghts"),
+            std::string::npos)
+      << joined(limited);
+  const auto zero = try_parse_case("name: s\nkind: sand_production\ndem: {specimen: {boundary_speed_limit: 0}}\n",
+                                   "c.yaml");
+  EXPECT_FALSE(zero.ok());
+  EXPECT_NE(joined(zero).find("boundary_speed_limit"), std::string::npos) << joined(zero);
   const auto biaxial = try_parse_case("name: s\nkind: biaxial\ndem:\n  backend: liggghts\n  liggghts: {script: a.in}\n"
                                       "  particles: {shape: {circle: true}}\n  specimen: {width: 0.07, height: 0.14}\n"
                                       "biaxial: {confining_stress: 5.0e4}\n",

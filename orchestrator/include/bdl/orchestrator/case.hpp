@@ -101,6 +101,9 @@ struct SpecimenParams {
   double cavity_diameter_m = 0.020;
   bool balanced_load = false;  // extension: ring loads without a resultant once compacted
   bool drill_loose = false;    // extension: drilling also takes out the loose grains at the face
+  // m/s, extension (absent = none): a ring's boundary grain moving along its
+  // load faster than this is not loaded until it is slower again.
+  std::optional<double> boundary_speed_limit_m_s;
   std::optional<double> width_m;      // required for biaxial, ucs
   std::optional<double> height_m;     // required for biaxial, ucs
   CompactionParams compaction;

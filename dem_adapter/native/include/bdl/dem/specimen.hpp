@@ -226,6 +226,26 @@ class RingBoundary {
   mutable RingGrains view_;
 };
 
+// A speed limit on the ring's load (an extension: DESIGN.md 7 loads the
+// boundary grains whatever they do). The load of a boundary grain, sigma *
+// share * depth, is some 2e4 times its weight: when the grains in front of
+// it give way (its bonds broken, a gap opening), nothing in a force applied
+// to one grain stops it, and it is driven in at metres per second, where the
+// membrane of a real test would lag and spread the load over its neighbours
+// (the rectangle's servo walls are capped likewise, WallSpec::max_speed).
+// With a limit, a grain moving along its load faster than the limit is not
+// loaded until it is slower again.
+struct LoadParts {
+  std::span<const double> boundary_fx, boundary_fy;  // N, the boundary's part, by world index
+  std::span<const double> other_fx, other_fy;        // N, the rest (the fluid's), by world index
+};
+// Writes the world's external force of each grain of `loaded` (world
+// indices): boundary + other, or other alone where the grain's velocity
+// along its boundary force exceeds `speed` (m/s, > 0). Returns how many
+// grains were left unloaded. Throws std::invalid_argument for a speed that
+// is not > 0, or parts shorter than the world.
+std::size_t limit_load_speed(World& world, const LoadParts& parts, std::span<const std::size_t> loaded, double speed);
+
 double ring_void_ratio(const World& world, const RingBoundary& boundary);
 // Compacts by boundary-grain loading until the void ratio settles. The
 // boundary's loads stay applied afterwards (they are external forces).
