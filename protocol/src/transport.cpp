@@ -114,6 +114,8 @@ void Client::transfer(const std::string& frame, bool zero_copy) {
     if (zero_copy) impl_->retired.swap(impl_->out);
     impl_->open(endpoint_, options_);
   };
+  const auto interrupted = [&] { return options_.interrupted && options_.interrupted(); };
+  if (interrupted()) throw InterruptedError(options_.peer_name + ": interrupted before the request was sent");
   try {
     // A null free function makes ZeroMQ send the buffer as it is.
     zmq::message_t msg = zero_copy ? zmq::message_t(const_cast<char*>(frame.data()), frame.size(), nullptr, nullptr)
@@ -124,12 +126,22 @@ void Client::transfer(const std::string& frame, bool zero_copy) {
                          std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
     }
     zmq::pollitem_t item{static_cast<void*>(s), 0, ZMQ_POLLIN, 0};
-    zmq::poll(&item, 1, options_.timeout);
-    if ((item.revents & ZMQ_POLLIN) == 0) {
+    // In slices of kInterruptPoll when the wait may be interrupted.
+    for (auto left = options_.timeout;;) {
+      const auto slice = options_.interrupted ? std::min(left, kInterruptPoll) : left;
+      zmq::poll(&item, 1, slice);
+      if (item.revents & ZMQ_POLLIN) break;
+      left -= slice;
       // A REQ socket that sent without receiving cannot send again: rebuild it.
-      abandon();
-      throw TimeoutError(options_.peer_name + " did not answer within " +
-                         std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
+      if (interrupted()) {
+        abandon();
+        throw InterruptedError(options_.peer_name + ": interrupted while waiting for its answer at " + endpoint_);
+      }
+      if (left.count() <= 0) {
+        abandon();
+        throw TimeoutError(options_.peer_name + " did not answer within " +
+                           std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
+      }
     }
     auto got = s.recv(impl_->in, zmq::recv_flags::none);
     if (!got) throw TransportError(options_.peer_name + ": receive failed");

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     bdl::protocol::Context context;
     bdl::protocol::Server server(context, bind, {.name = "dem_adapter"});
     spdlog::info("listening on {} ({} backend)", server.endpoint(), backend->name());
-    bdl::dem_adapter::Service service(std::move(backend));
+    bdl::dem_adapter::Service service(std::move(backend), [] { return g_stop != 0; });
     server.serve([&](const bdl::v1::Request& req, bdl::v1::Reply& rep) { return service.handle(req, rep); },
                  [] { return g_stop != 0; });
     spdlog::info(g_stop ? "stopped by signal" : "done");

@@ -226,7 +226,8 @@ struct Service::Coupling {
   double lbm_wall = 0, dem_wall = 0, messaging_wall = 0;
 };
 
-Service::Service(std::unique_ptr<Backend> backend) : backend_(std::move(backend)) {
+Service::Service(std::unique_ptr<Backend> backend, std::function<bool()> stopped)
+    : backend_(std::move(backend)), stopped_(std::move(stopped)) {
   if (!backend_) throw std::invalid_argument("dem_adapter: no backend");
 }
 Service::~Service() = default;
@@ -403,6 +404,9 @@ void Service::run(const v1::DemRun& wire, v1::Reply& reply) {
     if (!(limit >= 0) || !std::isfinite(limit)) invalid("dem_adapter: DemRun.stop_above_mach must be >= 0 (0 = never)");
     coupling_->max_mach = 0;  // the largest of this run's exchanges
     for (std::uint64_t e = 0; e < exchanges; ++e) {
+      if (stopped_ && stopped_())
+        throw RequestError(Error::CODE_BAD_STATE, "dem_adapter: stopped by a signal after " + std::to_string(e) +
+                                                      " of " + std::to_string(exchanges) + " exchanges");
       exchange(load, wire.frozen());
       if (limit > 0 && coupling_->max_mach > limit) break;
     }
@@ -462,6 +466,7 @@ void Service::couple(const v1::DemCouple& wire, v1::Reply& reply) {
   protocol::ClientOptions co;
   co.peer_name = "lbm_server";
   co.timeout = std::chrono::milliseconds(wire.timeout_ms() > 0 ? wire.timeout_ms() : 30000);
+  co.interrupted = stopped_;
   // Eqs. 16-17 of the study: whole DEM steps per LBM step, no larger than dt_dem0.
   c->dt_lb = wire.lbm_time_step_s();
   const double ratio = c->dt_lb / dt_dem0_;

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -306,13 +307,15 @@ int finish(ChildProcess& orch) {
   return st->code;
 }
 
-// Starts the orchestrator with `args` in `cwd` and stops it (SIGTERM) 300 ms
+// Starts the orchestrator with `args` in `cwd` and stops it with `signal` 300 ms
 // after the run in `folder` has written a checkpoint with `stages` stages and
 // then `segments` segments done, before its end (`whole_rows`: the rows of
 // the run never stopped). While it runs, summary.json holds its completed
-// stages, as a run killed without warning would leave it.
+// stages, as a run killed without warning would leave it. SIGTERM ends the
+// run as failed; after SIGKILL the summary still says running, and both
+// servers, told by the kernel that their parent is gone, end by themselves.
 void stop_after(const fs::path& cwd, const fs::path& folder, const std::string& args, int stages, int segments,
-                std::size_t whole_rows) {
+                std::size_t whole_rows, int signal = SIGTERM) {
   auto orch = start_orchestrator(cwd, args);
   const auto written = [&] {
     const auto j = nlohmann::json::parse(slurp(folder / "checkpoint" / "run.json"), nullptr, false);
@@ -326,15 +329,31 @@ void stop_after(const fs::path& cwd, const fs::path& folder, const std::string& 
   const auto mid = summary(folder);
   EXPECT_EQ(mid["status"], "running");
   EXPECT_GE(mid["stages"].size(), static_cast<std::size_t>(stages));
-  orch.send_signal(SIGTERM);
-  ASSERT_EQ(finish(orch), 128 + SIGTERM) << slurp(cwd / "stderr.txt");
-  EXPECT_EQ(summary(folder)["status"], "failed");
+  orch.send_signal(signal);
+  if (signal == SIGKILL) {
+    const auto st = orch.wait_for(30s);
+    ASSERT_TRUE(st.has_value());
+    EXPECT_EQ(st->signal, SIGKILL) << st->describe();
+    EXPECT_EQ(summary(folder)["status"], "running");
+    const auto killed = std::chrono::steady_clock::now();
+    for (int k = 0; k < 500 && !processes_mentioning(folder.string()).empty(); ++k) std::this_thread::sleep_for(20ms);
+    std::cout << "[ measured ] servers gone "
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count()
+              << " s after the orchestrator's SIGKILL\n";
+    std::string left;
+    for (pid_t p : processes_mentioning(folder.string())) left += " " + slurp("/proc/" + std::to_string(p) + "/status").substr(0, 120);
+    ASSERT_TRUE(processes_mentioning(folder.string()).empty()) << "a server outlived the killed orchestrator:" << left;
+  } else {
+    ASSERT_EQ(finish(orch), 128 + SIGTERM) << slurp(cwd / "stderr.txt");
+    EXPECT_EQ(summary(folder)["status"], "failed");
+  }
   ASSERT_LT(rows(folder / "timeseries.csv"), whole_rows) << "the run was not cut short";
 }
 
 // sand_production.hpp, "Checkpoints": stopped in its second stage after a
 // checkpoint within it (SIGTERM, as a batch queue's time limit sends), resumed,
-// stopped again in its third after the checkpoint at a stage's end, and
+// killed in its third after the checkpoint at a stage's end (SIGKILL, as the
+// kernel's out-of-memory killer or a lost node leaves it: no last word), and
 // resumed again, the run writes timeseries.csv, events.csv and the summary's
 // stages as the run that was never stopped did, byte for byte; while it runs,
 // summary.json holds its completed stages. Rows every
@@ -352,12 +371,12 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
     ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
   }
   ASSERT_EQ(summary(whole)["stages"].size(), 3u);
-  // Stopped in its second level; resumed and stopped again in its third (the
+  // Stopped in its second level; resumed and killed (SIGKILL) in its third (the
   // resumed session's own checkpoint); resumed to the end.
   ASSERT_NO_FATAL_FAILURE(stop_after(tmp.path(), cut, "run " + ring + " --out " + quote(cut.string()), 1, 1,
                                      rows(whole / "timeseries.csv")));
   ASSERT_NO_FATAL_FAILURE(stop_after(tmp.path(), cut, "resume " + quote(cut.string()) + " --set dem.threads=2", 2, 0,
-                                     rows(whole / "timeseries.csv")));
+                                     rows(whole / "timeseries.csv"), SIGKILL));
   {
     auto orch = start_orchestrator(tmp.path(), "resume " + quote(cut.string()));
     ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");

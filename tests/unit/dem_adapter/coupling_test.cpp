@@ -15,6 +15,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <mutex>
 #include <numbers>
 #include <thread>
@@ -95,7 +96,7 @@ class FakeLbm {
 };
 
 struct Adapter {
-  Adapter() : service(make_backend("native")) {
+  explicit Adapter(std::function<bool()> stopped = {}) : service(make_backend("native"), std::move(stopped)) {
     spdlog::set_level(spdlog::level::warn);
     req.mutable_hello()->set_protocol_version(protocol::kProtocolVersion);
     service.handle(req, rep);
@@ -256,6 +257,49 @@ TEST(Coupling, ASilentLbmServerIsNamedAndACoupledRunNeedsCoupling) {
   } catch (const RequestError& e) {
     EXPECT_NE(std::string(e.what()).find("lbm_server did not answer within 300 ms"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("exchange 3"), std::string::npos) << e.what();
+  }
+}
+
+// The adapter's stop flag (set by SIGTERM in dem_adapter) ends a coupled run
+// waiting on an lbm_server that will not answer (stopped by the same signal)
+// long before the request timeout, and a coupled run asked for once it is
+// set does not start.
+TEST(Coupling, AStoppedAdapterGivesUpItsWaitForTheLbmServer) {
+  FakeLbm lbm(0, 0, 0, /*silent=*/true);
+  std::atomic<bool> stop{false};
+  Adapter a([&] { return stop.load(); });
+  *a.req.mutable_configure_dem() = config(1, 2e-3, 0, 2500);
+  a.send();
+  *a.req.mutable_prepare_dem() = layout({{0, 0}}, 2e-3);
+  const double dt0 = a.send().dem_prepared().dt_dem0_s();
+  auto* c = a.req.mutable_couple_dem();
+  c->set_lbm_endpoint(lbm.endpoint());
+  c->set_lbm_time_step_s(dt0);
+  c->set_timeout_ms(30000);
+  a.send();
+  std::thread flag([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    stop.store(true);
+  });
+  a.req.mutable_run_dem()->set_cycles(10);
+  a.req.mutable_run_dem()->set_coupled(true);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    a.send();
+    FAIL() << "the wait was not given up";
+  } catch (const RequestError& e) {
+    EXPECT_NE(std::string(e.what()).find("lbm_server: interrupted while waiting"), std::string::npos) << e.what();
+  }
+  flag.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+  a.req.mutable_run_dem()->set_cycles(10);
+  a.req.mutable_run_dem()->set_coupled(true);
+  try {
+    a.send();
+    FAIL() << "a coupled run started after the stop";
+  } catch (const RequestError& e) {
+    EXPECT_NE(std::string(e.what()).find("stopped by a signal after 0 of 10 exchanges"), std::string::npos)
+        << e.what();
   }
 }
 

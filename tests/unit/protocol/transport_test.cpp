@@ -185,6 +185,45 @@ TEST_P(Transport, ShutdownEndsServeAndLaterRequestsTimeOutNamingThePeer) {
   EXPECT_THROW(client.call(req, rep), TimeoutError);
 }
 
+// ClientOptions::interrupted ends the wait for a peer that will not answer
+// (stopped by the same signal as its client) long before the timeout, and
+// a call made once it is set sends nothing.
+TEST_P(Transport, AnInterruptedWaitEndsBeforeTheTimeout) {
+  auto server = std::make_unique<EchoServer>(ctx, endpoint_for(GetParam()));
+  std::atomic<bool> stop{false};
+  Client client(ctx, server->endpoint(),
+                {.peer_name = "the echo server", .timeout = std::chrono::milliseconds(30000),
+                 .interrupted = [&] { return stop.load(); }});
+  client.handshake(v1::ROLE_ORCHESTRATOR, v1::ROLE_LBM_SERVER);  // answered as usual
+  v1::Request req;
+  v1::Reply rep;
+  req.mutable_shutdown();
+  client.call(req, rep);
+  server.reset();
+  std::thread flag([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    stop.store(true);
+  });
+  req.mutable_advance()->set_steps(1);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    client.call(req, rep);
+    FAIL() << "expected an InterruptedError";
+  } catch (const InterruptedError& e) {
+    EXPECT_NE(std::string(e.what()).find("the echo server"), std::string::npos) << e.what();
+  }
+  flag.join();
+  const auto took = std::chrono::steady_clock::now() - t0;
+  EXPECT_GE(took, std::chrono::milliseconds(200));
+  EXPECT_LT(took, std::chrono::seconds(3));
+  try {
+    client.call(req, rep);
+    FAIL() << "expected an InterruptedError";
+  } catch (const InterruptedError& e) {
+    EXPECT_NE(std::string(e.what()).find("before the request was sent"), std::string::npos) << e.what();
+  }
+}
+
 TEST(TransportIpc, AnEndedServerRemovesItsSocketFile) {
   Context ctx;
   const std::string ep = endpoint_for("ipc");

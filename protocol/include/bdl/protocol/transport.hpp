@@ -35,6 +35,12 @@ class TimeoutError : public TransportError {
   using TransportError::TransportError;
 };
 
+// The wait for the peer was given up because ClientOptions::interrupted said so.
+class InterruptedError : public TransportError {
+ public:
+  using TransportError::TransportError;
+};
+
 // The peer answered with `Reply.error`.
 class RemoteError : public TransportError {
  public:
@@ -62,6 +68,8 @@ class Context {
   void* handle_;
 };
 
+inline constexpr std::chrono::milliseconds kInterruptPoll{50};
+
 struct ClientOptions {
   std::string peer_name = "peer";  // used in every error message, e.g. "lbm_server"
   std::chrono::milliseconds timeout{30000};
@@ -69,6 +77,13 @@ struct ClientOptions {
   // First block of exchange()'s reply arena; a 2000-particle HydroForces
   // needs about 60 kB.
   std::int64_t arena_bytes = 1LL << 20;
+  // Asked before each request and every kInterruptPoll while a reply is
+  // awaited; true ends the call with InterruptedError. A server that is
+  // itself a client (dem_adapter to lbm_server) passes its stop flag: a
+  // signal that stops both, as the death of their common parent does, may
+  // stop the peer before it answers, and the wait would otherwise run to
+  // `timeout`.
+  std::function<bool()> interrupted{};
 };
 
 // REQ side. Not thread-safe; one outstanding request at a time. After a

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,7 +24,10 @@ Load load_from_wire(const v1::DemLoad& load);
 
 class Service {
  public:
-  explicit Service(std::unique_ptr<Backend> backend);
+  // `stopped` (optional): the process's stop flag. A coupled run asks it
+  // between exchanges and gives up with an error when it is set, and so does
+  // the wait for the lbm_server's answer (ClientOptions::interrupted).
+  explicit Service(std::unique_ptr<Backend> backend, std::function<bool()> stopped = {});
   ~Service();
   // Fills `reply` (exactly one body). Returns false after a Shutdown.
   // Throws protocol::RequestError for requests it refuses.
@@ -46,6 +50,7 @@ class Service {
 
   bool hello_ = false;
   std::unique_ptr<Backend> backend_;
+  std::function<bool()> stopped_;
   State state_;          // reused between state requests and exchanges
   double dt_dem0_ = 0;   // s, of the prepared specimen
   std::string configured_;  // the DemConfig in use, for checkpoints (threads cleared)
