@@ -1106,6 +1106,10 @@ class Loader {
       fail("dem.bond", "gives neither tensile_strength nor shear_strength: a bonded case names its bond strength "
                        "(an unbonded case leaves dem.bond out)");
     }
+    if (good({"dem.specimen.boundary_speed_limit"}) && d.specimen.boundary_speed_limit_m_s &&
+        kind != Kind::sand_production) {
+      fail("dem.specimen.boundary_speed_limit", "only for kind sand_production (it limits the ring's boundary load)");
+    }
     if (good({"dem.specimen.drill_loose", "dem.bond"}) && d.specimen.drill_loose && !d.bond) {
       fail("dem.specimen.drill_loose", "needs dem.bond: unbonded, every grain at the face is loose");
     }

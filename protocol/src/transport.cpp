@@ -120,31 +120,36 @@ void Client::transfer(const std::string& frame, bool zero_copy) {
     // A null free function makes ZeroMQ send the buffer as it is.
     zmq::message_t msg = zero_copy ? zmq::message_t(const_cast<char*>(frame.data()), frame.size(), nullptr, nullptr)
                                    : zmq::message_t(frame.data(), frame.size());
-    if (!s.send(msg, zmq::send_flags::none)) {
-      abandon();
-      throw TimeoutError(options_.peer_name + " took no request within " +
-                         std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
-    }
-    zmq::pollitem_t item{static_cast<void*>(s), 0, ZMQ_POLLIN, 0};
-    // In slices of kInterruptPoll when the wait may be interrupted.
-    for (auto left = options_.timeout;;) {
-      const auto slice = options_.interrupted ? std::min(left, kInterruptPoll) : left;
-      zmq::poll(&item, 1, slice);
-      if (item.revents & ZMQ_POLLIN) break;
-      left -= slice;
-      // A REQ socket that sent without receiving cannot send again: rebuild it.
-      if (interrupted()) {
-        abandon();
-        throw InterruptedError(options_.peer_name + ": interrupted while waiting for its answer at " + endpoint_);
+    // Both waits (for the peer to take the request, then for its answer) go
+    // in slices of kInterruptPoll when they may be interrupted, else in one
+    // poll of the whole timeout; a negative timeout (ZeroMQ's "for ever")
+    // never runs out. `attempt` is tried again after each slice that found
+    // the socket ready. A REQ socket that sent without receiving cannot
+    // send again, so a wait given up rebuilds it.
+    const bool forever = options_.timeout.count() < 0;
+    const auto wait = [&](short event, const auto& attempt, const char* interrupted_while, const char* timed_out) {
+      for (auto left = options_.timeout; !attempt();) {
+        const auto slice = !options_.interrupted ? left : forever ? kInterruptPoll : std::min(left, kInterruptPoll);
+        zmq::pollitem_t item{static_cast<void*>(s), 0, event, 0};
+        zmq::poll(&item, 1, slice);
+        if (item.revents & event) continue;
+        if (!forever) left -= slice;
+        if (interrupted()) {
+          abandon();
+          throw InterruptedError(options_.peer_name + ": interrupted " + interrupted_while + " at " + endpoint_);
+        }
+        if (!forever && left.count() <= 0) {
+          abandon();
+          throw TimeoutError(options_.peer_name + " " + timed_out + " within " +
+                             std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
+        }
       }
-      if (left.count() <= 0) {
-        abandon();
-        throw TimeoutError(options_.peer_name + " did not answer within " +
-                           std::to_string(options_.timeout.count()) + " ms at " + endpoint_);
-      }
-    }
-    auto got = s.recv(impl_->in, zmq::recv_flags::none);
-    if (!got) throw TransportError(options_.peer_name + ": receive failed");
+    };
+    // A send that fails leaves the message as it was, to be sent again.
+    wait(ZMQ_POLLOUT, [&] { return s.send(msg, zmq::send_flags::dontwait).has_value(); },
+         "before it took the request", "took no request");
+    wait(ZMQ_POLLIN, [&] { return s.recv(impl_->in, zmq::recv_flags::dontwait).has_value(); },
+         "while waiting for its answer", "did not answer");
   } catch (const zmq::error_t& e) {
     // Interrupted or failed after the send: the REQ socket waits for a reply
     // that will not be read, so it is rebuilt (and a zero-copy frame parked).

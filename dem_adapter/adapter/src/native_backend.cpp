@@ -97,6 +97,7 @@ struct NativeBackend::Impl {
   std::vector<double> boundary_fx, boundary_fy;
   std::vector<double> hydro_fx, hydro_fy, hydro_t;
   std::vector<std::size_t> loaded;  // indices of the grains with a boundary part
+  bool limited = false;             // the last run held the boundary to a speed limit
   std::uint64_t reloaded_at = 0;
   bool reload_due = true;
   std::optional<double> ring_stress;  // of the last run, when it loaded the ring
@@ -409,6 +410,8 @@ void NativeBackend::run(std::uint64_t cycles, const Load& load, double time_step
   const double dt = time_step > 0 ? time_step : m.dt0;
   if (!std::isfinite(dt) || !(dt > 0)) throw std::invalid_argument("dem_adapter: time step must be > 0");
   if (cycles == 0) return;  // a status query: loads and walls are left as they are
+  if (load.kind != LoadKind::ring_stress && load.boundary_speed_limit != 0)
+    throw std::invalid_argument("dem_adapter: a boundary speed limit needs a RING_STRESS load");
   switch (load.kind) {
     case LoadKind::ring_stress:
       if (m.kind != SpecimenKind::ring)
@@ -444,6 +447,10 @@ void NativeBackend::run(std::uint64_t cycles, const Load& load, double time_step
   m.ring_stress = load.kind == LoadKind::ring_stress ? std::optional<double>(load.stress) : std::nullopt;
   m.last_dt = dt;
   const double speed_limit = load.kind == LoadKind::ring_stress ? load.boundary_speed_limit : 0.0;
+  // A run without the limit after one with it: the world's external forces
+  // may still lack the boundary part of the grains unloaded last.
+  if (speed_limit == 0 && m.limited) m.compose_loads();
+  m.limited = speed_limit > 0;
   // Re-detection runs on the world's cycle count, so that a coupled run's
   // short calls (n_sub cycles each) keep the same rhythm as one long call.
   for (std::uint64_t k = 0; k < cycles; ++k) {
@@ -655,6 +662,7 @@ Prepared NativeBackend::load(archive::Reader& in) {
   if (n.absorbed > n.world->events().size() || n.reported > n.world->events().size())
     throw archive::Error(in.path().string() + ": event counts beyond the events");
   n.find_loaded();  // the world's external forces are read back as they were written
+  n.limited = true;  // they may lack an unloaded grain's part: a run without a limit composes them first
   Prepared out;
   out.grains = n.world->size();
   out.dt_dem0 = n.dt0;

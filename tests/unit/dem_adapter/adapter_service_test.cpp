@@ -425,6 +425,35 @@ TEST(AdapterService, ACheckpointReadBackRunsOnUnderTheBoundarySpeedLimit) {
   EXPECT_EQ(xa.SerializeAsString(), b.state().dem_state().SerializeAsString());
 }
 
+// A run without the limit after one with it loads every boundary grain from
+// its first step, as a run from the same state read back does (the limit's
+// last step may have left grains unloaded). A limit with another load than
+// RING_STRESS is refused.
+TEST(AdapterService, ARunWithoutTheLimitAfterOneWithItLoadsEveryBoundaryGrain) {
+  const std::string path = testing::TempDir() + "adapter_service_limit_off.state";
+  v1::DemLoad limited = ring_stress(400e3);
+  limited.set_boundary_speed_limit_m_s(0.05);
+  Fixture a;
+  a.configure(config(80, 0));
+  ASSERT_TRUE(a.prepare(ring(false, true)).has_dem_prepared());
+  a.run(120, limited);
+  v1::Request save;
+  save.mutable_save_state()->set_path(path);
+  ASSERT_TRUE(a.send(save).has_ack());
+  a.run(50, ring_stress(400e3));
+  Fixture b;
+  b.configure(config(80, 0));
+  v1::Request load;
+  load.mutable_load_state()->set_path(path);
+  ASSERT_TRUE(b.send(load).has_dem_prepared());
+  b.run(50, ring_stress(400e3));
+  EXPECT_EQ(a.state().dem_state().SerializeAsString(), b.state().dem_state().SerializeAsString());
+  v1::DemLoad none;
+  none.set_kind(v1::DemLoad::KIND_NONE);
+  none.set_boundary_speed_limit_m_s(0.5);
+  EXPECT_THROW(a.run(10, none), RequestError);
+}
+
 // dem.bond.shear_law reaches the DEM: 20 N bonds under 60 kPa, where a
 // contact carries more than that; bonds that add friction to their strength
 // lose fewer of them in shear.

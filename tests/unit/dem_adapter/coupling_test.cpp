@@ -49,7 +49,10 @@ class FakeLbm {
           shapes.assign(req.register_shapes().shapes().begin(), req.register_shapes().shapes().end());
           rep.mutable_ack();
         } else if (req.has_step()) {
-          if (silent_ && steps >= 2) std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+          if (silent_ && steps >= 2) {
+            stalled.store(true);
+            std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+          }
           ++steps;
           last_ids.assign(req.step().id().begin(), req.step().id().end());
           last_y.assign(req.step().y().begin(), req.step().y().end());
@@ -86,6 +89,7 @@ class FakeLbm {
   std::uint64_t steps = 0;
   std::vector<std::uint32_t> last_ids;
   std::vector<double> last_y;
+  std::atomic<bool> stalled{false};  // silent: holding back the answer to a step
 
  private:
   protocol::Context ctx_;
@@ -277,8 +281,10 @@ TEST(Coupling, AStoppedAdapterGivesUpItsWaitForTheLbmServer) {
   c->set_lbm_time_step_s(dt0);
   c->set_timeout_ms(30000);
   a.send();
+  // Raised once the fake server holds back an answer, so that the stop
+  // finds the adapter waiting (however long the exchanges before took).
   std::thread flag([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    for (int k = 0; k < 1000 && !lbm.stalled.load(); ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     stop.store(true);
   });
   a.req.mutable_run_dem()->set_cycles(10);

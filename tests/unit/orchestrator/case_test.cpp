@@ -330,6 +330,16 @@ TEST(CaseLoad, CrossChecks) {
                                    "c.yaml");
   EXPECT_FALSE(zero.ok());
   EXPECT_NE(joined(zero).find("boundary_speed_limit"), std::string::npos) << joined(zero);
+  const auto biaxial_limited = try_parse_case("name: s\nkind: biaxial\ndem: {specimen: {width: 0.07, height: 0.14, "
+                                              "boundary_speed_limit: 0.5}}\nbiaxial: {confining_stress: 5.0e4}\n",
+                                              "c.yaml");
+  EXPECT_NE(joined(biaxial_limited).find("'dem.specimen.boundary_speed_limit': only for kind sand_production"),
+            std::string::npos)
+      << joined(biaxial_limited);
+  // Omitted, it is not written: a checkpoint's case text from before the key still matches.
+  const auto plain = try_parse_case("name: s\nkind: sand_production\n", "c.yaml");
+  ASSERT_TRUE(plain.ok()) << joined(plain);
+  EXPECT_EQ(emit_case_yaml(*plain.value).find("boundary_speed_limit"), std::string::npos);
   const auto biaxial = try_parse_case("name: s\nkind: biaxial\ndem:\n  backend: liggghts\n  liggghts: {script: a.in}\n"
                                       "  particles: {shape: {circle: true}}\n  specimen: {width: 0.07, height: 0.14}\n"
                                       "biaxial: {confining_stress: 5.0e4}\n",

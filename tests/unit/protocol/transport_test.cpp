@@ -200,17 +200,21 @@ TEST_P(Transport, AnInterruptedWaitEndsBeforeTheTimeout) {
   req.mutable_shutdown();
   client.call(req, rep);
   server.reset();
+  req.mutable_advance()->set_steps(1);
+  const auto t0 = std::chrono::steady_clock::now();
   std::thread flag([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     stop.store(true);
   });
-  req.mutable_advance()->set_steps(1);
-  const auto t0 = std::chrono::steady_clock::now();
+  // Over inproc the gone server's pipe may already be closed, so that the
+  // request is not even taken: that wait is interrupted alike.
   try {
     client.call(req, rep);
-    FAIL() << "expected an InterruptedError";
+    ADD_FAILURE() << "expected an InterruptedError";
   } catch (const InterruptedError& e) {
-    EXPECT_NE(std::string(e.what()).find("the echo server"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the echo server: interrupted"), std::string::npos) << e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected an InterruptedError, got: " << e.what();
   }
   flag.join();
   const auto took = std::chrono::steady_clock::now() - t0;

@@ -77,8 +77,9 @@ struct ClientOptions {
   // First block of exchange()'s reply arena; a 2000-particle HydroForces
   // needs about 60 kB.
   std::int64_t arena_bytes = 1LL << 20;
-  // Asked before each request and every kInterruptPoll while a reply is
-  // awaited; true ends the call with InterruptedError. A server that is
+  // Asked before each request and every kInterruptPoll while the request
+  // waits to be taken and its reply to come; true ends the call with
+  // InterruptedError. A server that is
   // itself a client (dem_adapter to lbm_server) passes its stop flag: a
   // signal that stops both, as the death of their common parent does, may
   // stop the peer before it answers, and the wait would otherwise run to
