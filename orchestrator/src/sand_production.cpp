@@ -275,8 +275,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   spdlog::info("lattice {} x {}, h = {} m, tau = {}, dt_lb = {:.4e} s; n_sub = {}, dt_dem = {:.4e} s", lconf.nx(),
                lconf.ny(), c.lbm.spacing_m, c.lbm.tau, lconf.dt_s(), n_sub, coupled.dt_dem_s());
   if (c.dem.specimen.boundary_speed_limit_m_s)
-    spdlog::info("boundary speed limit {} m/s (an extension): a boundary grain moving along its load faster is not "
-                 "loaded",
+    spdlog::info("boundary speed limit {} m/s (an extension): a boundary grain whose surface moves faster (along its "
+                 "load, across it or spinning) is not loaded",
                  *c.dem.specimen.boundary_speed_limit_m_s);
 
   // A resumed run's files are cut back to the checkpoint: the rows after it

@@ -520,13 +520,18 @@ std::size_t limit_load_speed(World& world, const LoadParts& p, std::span<const s
     throw std::invalid_argument("load speed limit: load parts for fewer grains than the world's " + std::to_string(n));
   auto fx = world.fx_ext();
   auto fy = world.fy_ext();
-  const auto vx = world.vx(), vy = world.vy();
+  const auto vx = world.vx(), vy = world.vy(), omega = world.omega();
   std::size_t unloaded = 0;
   for (const std::size_t i : loaded) {
     if (i >= n) throw std::invalid_argument("load speed limit: grain index " + std::to_string(i) + " out of range");
     const double bx = p.boundary_fx[i], by = p.boundary_fy[i];
-    // v . f > speed |f|: the speed along the load, without dividing by |f|.
-    const bool outruns = vx[i] * bx + vy[i] * by > speed * std::hypot(bx, by);
+    const double f = std::hypot(bx, by);
+    // Along the load, across it, and the spin's surface speed. Motion
+    // against the load is left out: the load itself brakes it.
+    const double along = f > 0 ? std::max(0.0, (vx[i] * bx + vy[i] * by) / f) : 0.0;
+    const double across = f > 0 ? std::abs(vy[i] * bx - vx[i] * by) / f : std::hypot(vx[i], vy[i]);
+    const double surface = std::hypot(along, across) + std::abs(omega[i]) * world.shape(i).bounding_radius();
+    const bool outruns = surface > speed;
     fx[i] = outruns ? p.other_fx[i] : bx + p.other_fx[i];
     fy[i] = outruns ? p.other_fy[i] : by + p.other_fy[i];
     unloaded += outruns ? 1 : 0;

@@ -223,12 +223,12 @@ TEST(Specimen, OnlyTheLooseGrainsAtTheFaceAreTakenOut) {
 // limit_load_speed: a lone octagon of 19 g under 300 N (a boundary grain's
 // load at 100 kPa) runs away at tens of m/s in 2000 steps; with a limit of
 // 0.5 m/s its speed along the load never passes the limit by more than one
-// step's gain (F / m * dt, 0.02 m/s), and reaches it. The other part (a
-// fluid force across the load) keeps acting throughout.
+// step's gain (F / m * dt, 0.02 m/s), and its speed reaches the limit. The
+// other part (a fluid force across the load) keeps acting throughout.
 TEST(Specimen, AGrainThatOutrunsItsLoadIsNotLoaded) {
   constexpr double kDt = 1.3333e-6, kLoad = 300, kLimit = 0.5, kOther = 1.0;
   struct Run {
-    double peak = 0, last = 0, across = 0;  // m/s: along the load (peak, end), across it (end)
+    double peak = 0, last = 0, across = 0;  // m/s: along the load (peak), speed (end), across (end)
     std::size_t unloaded_steps = 0;
     double mass = 0;
   };
@@ -249,15 +249,14 @@ TEST(Specimen, AGrainThatOutrunsItsLoadIsNotLoaded) {
       w.step(kDt);
       r.peak = std::max(r.peak, -w.vx()[0]);
     }
-    r.last = -w.vx()[0];
+    r.last = std::hypot(w.vx()[0], w.vy()[0]);
     r.across = w.vy()[0];
     return r;
   };
   const Run free = run(0), limited = run(kLimit);
   const double gain = kLoad / free.mass * kDt;
-  std::cout << "[ measured ] along the load: free " << free.peak << " m/s, limited peak " << limited.peak
-            << " m/s (limit " << kLimit << ", one step " << gain << "), unloaded in " << limited.unloaded_steps
-            << " of 2000 steps\n";
+  std::cout << "[ measured ] along the load: free " << free.peak << " m/s, limited peak " << limited.peak << " m/s (limit "
+            << kLimit << ", one step " << gain << "), unloaded in " << limited.unloaded_steps << " of 2000 steps\n";
   EXPECT_GT(free.peak, 20 * kLimit);
   EXPECT_LE(limited.peak, kLimit + gain);
   EXPECT_GE(limited.last, kLimit);
@@ -267,37 +266,85 @@ TEST(Specimen, AGrainThatOutrunsItsLoadIsNotLoaded) {
   EXPECT_GT(limited.across, 0.0);
 }
 
-// Which grains limit_load_speed unloads: only those moving along their load
-// faster than the limit; one as fast against it, or slower along it, keeps
-// boundary + other exactly.
-TEST(Specimen, OnlyAGrainFasterAlongItsLoadThanTheLimitIsUnloaded) {
+// Which grains limit_load_speed unloads: those whose surface moves faster
+// than the limit along their load, across it or by spinning; one as fast
+// against its load, or slower, keeps boundary + other exactly.
+TEST(Specimen, AGrainWhoseSurfaceOutrunsTheLimitIsUnloaded) {
   World w(WorldParams{});
-  const auto at = [&](double x, double vx) {
-    return w.add_grain(Shape::regular_polygon(8, 3e-3), {x, 0.05, 0}, {vx, 0}, 0);
+  const auto at = [&](double x, Vec2 v, double omega = 0) {
+    return w.add_grain(Shape::regular_polygon(8, 3e-3), {x, 0.05, 0}, v, omega);
   };
-  at(0.00, -0.6);  // along its load (-x), faster than 0.5 m/s
-  at(0.01, -0.4);  // along, slower
-  at(0.02, 0.6);   // against, faster
-  at(0.03, -0.6);  // as fast along, but not among the loaded
-  const std::vector<double> bfx{-100, -100, -100, -100}, bfy{-50, -50, -50, -50};
-  const std::vector<double> ofx{1, 2, 3, 4}, ofy{5, 6, 7, 8};
-  const std::vector<std::size_t> loaded{0, 1, 2};
-  // -0.6 m/s along -x is 0.537 m/s along a load of (-100, -50).
-  EXPECT_EQ(limit_load_speed(w, {bfx, bfy, ofx, ofy}, loaded, 0.5), 1u);
-  EXPECT_EQ(w.fx_ext()[0], 1.0);
-  EXPECT_EQ(w.fy_ext()[0], 5.0);
-  EXPECT_EQ(w.fx_ext()[1], -98.0);
-  EXPECT_EQ(w.fy_ext()[1], -44.0);
-  EXPECT_EQ(w.fx_ext()[2], -97.0);
-  EXPECT_EQ(w.fy_ext()[2], -43.0);
-  EXPECT_EQ(w.fx_ext()[3], 0.0);  // untouched
-  // At 0.55 m/s the same grain is within the limit.
-  EXPECT_EQ(limit_load_speed(w, {bfx, bfy, ofx, ofy}, loaded, 0.55), 0u);
+  at(0.00, {-0.6, 0});  // along its load (-x), faster than 0.5 m/s
+  at(0.01, {-0.4, 0});  // along, slower
+  at(0.02, {0.6, 0});   // against, faster
+  at(0.03, {-0.6, 0});  // as fast along, but not among the loaded
+  at(0.04, {0, 0.6});   // across, faster
+  at(0.05, {0, 0.4});   // across, slower
+  const double rb = w.shape(0).bounding_radius();
+  at(0.06, {}, 0.6 / rb);   // spinning: its corners at 0.6 m/s
+  at(0.07, {}, -0.4 / rb);  // spinning slower
+  at(0.08, {0.45, 0.4});         // 0.6 m/s, but against and across: 0.4 m/s counts
+  const std::vector<double> bfx(9, -100.0), bfy(9, 0.0);
+  const std::vector<double> ofx{1, 2, 3, 4, 5, 6, 7, 8, 9}, ofy(9, 0.5);
+  const std::vector<std::size_t> loaded{0, 1, 2, 4, 5, 6, 7, 8};
+  EXPECT_EQ(limit_load_speed(w, {bfx, bfy, ofx, ofy}, loaded, 0.5), 3u);
+  const std::vector<bool> unloaded{true, false, false, false, true, false, true, false, false};
+  for (std::size_t i = 0; i < 9; ++i) {
+    SCOPED_TRACE(i);
+    if (i == 3) {
+      EXPECT_EQ(w.fx_ext()[i], 0.0);  // untouched
+      continue;
+    }
+    EXPECT_EQ(w.fx_ext()[i], unloaded[i] ? ofx[i] : bfx[i] + ofx[i]);
+    EXPECT_EQ(w.fy_ext()[i], 0.5);
+  }
+  // At 0.65 m/s every grain is within the limit.
+  EXPECT_EQ(limit_load_speed(w, {bfx, bfy, ofx, ofy}, loaded, 0.65), 0u);
   EXPECT_EQ(w.fx_ext()[0], -99.0);
   EXPECT_THROW(limit_load_speed(w, {bfx, bfy, ofx, ofy}, loaded, 0.0), std::invalid_argument);
-  EXPECT_THROW(limit_load_speed(w, {bfx, bfy, ofx, ofy}, std::vector<std::size_t>{4}, 0.5), std::invalid_argument);
+  EXPECT_THROW(limit_load_speed(w, {bfx, bfy, ofx, ofy}, std::vector<std::size_t>{9}, 0.5), std::invalid_argument);
   const std::vector<double> short_part{0, 0};
   EXPECT_THROW(limit_load_speed(w, {short_part, bfy, ofx, ofy}, loaded, 0.5), std::invalid_argument);
+}
+
+// The slip the surface limit is for (B1H20's loaded edge at 100 kPa): a
+// boundary grain pressed onto a single neighbour, its load 30 degrees off
+// their line of centres, rolls off it. It spins up and runs across its load
+// while its speed along the load stays about half its speed, so a limit on
+// the speed along the load alone lets it pass twice the limit. Bounding the
+// surface speed keeps it within the limit and a few steps' gain.
+TEST(Specimen, AGrainRollingOffItsNeighbourIsHeldToTheLimit) {
+  constexpr double kDt = 1.3333e-6, kLoad = 300, kLimit = 0.5, kD = 3e-3;
+  const auto run = [&](double limit) {
+    WorldParams wp;
+    wp.material.local_damping = 0.7;
+    World w(wp);
+    const auto fixed = w.add_grain(Shape::disc(kD), {0, 0, 0});
+    w.set_driven(fixed, true);
+    const double theta = std::numbers::pi / 6, d = kD - 1e-6;
+    w.add_grain(Shape::disc(kD), {d * std::sin(theta), d * std::cos(theta), 0});
+    const std::vector<double> bfx{0, 0}, bfy{0, -kLoad}, none{0, 0};
+    const std::vector<std::size_t> loaded{1};
+    double peak = 0;  // m/s, the fastest surface speed
+    for (int k = 0; k < 4000; ++k) {
+      if (limit > 0) {
+        limit_load_speed(w, {bfx, bfy, none, none}, loaded, limit);
+      } else {
+        w.fy_ext()[1] = -kLoad;
+      }
+      w.step(kDt);
+      peak = std::max(peak, std::hypot(w.vx()[1], w.vy()[1]) + std::abs(w.omega()[1]) * 0.5 * kD);
+    }
+    return std::pair{peak, w.mass()[1]};
+  };
+  const auto [free, mass] = run(0);
+  const double limited = run(kLimit).first;
+  // A disc's surface gains (1 + 2) F / m dt a step at most: translation and spin.
+  const double gain = 3 * kLoad / mass * kDt;
+  std::cout << "[ measured ] surface speed rolling off: free " << free << " m/s, limited " << limited
+            << " m/s (limit " << kLimit << ", a step's gain " << gain << ")\n";
+  EXPECT_GT(free, 10 * kLimit);
+  EXPECT_LE(limited, kLimit + gain);
 }
 
 // ring_outline: discs whose centres lie on a circle reach equally far in

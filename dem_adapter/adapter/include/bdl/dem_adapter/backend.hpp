@@ -147,8 +147,8 @@ struct Load {
   LoadKind kind = LoadKind::none;
   double stress = 0;            // Pa, ring_stress
   // m/s, ring_stress, an extension (0 = none, DESIGN.md 7): a boundary grain
-  // moving along its load faster than this is not loaded until it is slower
-  // (dem::limit_load_speed).
+  // whose surface moves faster than this (along its load, across it or
+  // spinning) is not loaded until it is slower (dem::limit_load_speed).
   double boundary_speed_limit = 0;
   std::vector<WallLoad> walls;  // walls: left, right, bottom, top
 };

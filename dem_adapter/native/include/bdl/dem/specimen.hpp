@@ -233,15 +233,22 @@ class RingBoundary {
 // to one grain stops it, and it is driven in at metres per second, where the
 // membrane of a real test would lag and spread the load over its neighbours
 // (the rectangle's servo walls are capped likewise, WallSpec::max_speed).
-// With a limit, a grain moving along its load faster than the limit is not
-// loaded until it is slower again.
+// The same holds for a grain that rolls or slides off its seat: pressed
+// onto one neighbour, its load turns it about the contact, and it spins up
+// and runs across its load (at B1H20's loaded edge, a grain with a single
+// contact reached 1 m/s and 900 rad/s while moving along its load at 0.13
+// m/s). So the limit bounds the fastest point of the grain's surface,
+// counting its motion along the load, across it and its spin; motion
+// against the load is left out, as the load itself brakes it. A grain
+// faster than the limit is not loaded until it is slower again.
 struct LoadParts {
   std::span<const double> boundary_fx, boundary_fy;  // N, the boundary's part, by world index
   std::span<const double> other_fx, other_fy;        // N, the rest (the fluid's), by world index
 };
 // Writes the world's external force of each grain of `loaded` (world
-// indices): boundary + other, or other alone where the grain's velocity
-// along its boundary force exceeds `speed` (m/s, > 0). Returns how many
+// indices): boundary + other, or other alone where the grain's surface
+// speed, |max(0, v . d) d + (v . t) t| + |omega| * bounding radius with d
+// the boundary force's direction and t across it, exceeds `speed` (m/s, > 0). Returns how many
 // grains were left unloaded. Throws std::invalid_argument for a speed that
 // is not > 0, or parts shorter than the world.
 std::size_t limit_load_speed(World& world, const LoadParts& parts, std::span<const std::size_t> loaded, double speed);
