@@ -357,6 +357,11 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   };
   double previous_sigma = c.dem.specimen.compaction.stress_pa;
   std::uint64_t last_row = 0;
+  // The largest Mach number over the exchanges since the last row: a slip
+  // that lasts tens of exchanges, between rows a thousand apart, would not
+  // show in the last chunk's. Rows come right before checkpoints, so it
+  // starts from 0 on a resume.
+  double row_mach = 0;
   bool mach_warned = false;
   std::size_t first_stage = 0;
   // A checkpoint within a stage: the segments of it already run, and the
@@ -580,6 +585,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           left -= std::min(left, ran);
           done += ran;
           max_mach = std::max(max_mach, status.max_mach());
+          row_mach = std::max(row_mach, status.max_mach());
           // Erosion: every grain whose centre is in the cavity is produced.
           dem.state(state);
           grains_now = static_cast<std::uint64_t>(state.id_size());
@@ -639,7 +645,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           row.set("confining_stress", load.stress_pa())
               .set("pressure_difference", dp_now)
               .set("produced", static_cast<double>(produced_total))
-              .set("max_mach", status.max_mach())
+              .set("max_mach", row_mach)
               .set("fluid_mass", status.fluid_mass_kg());
           // Drift over the second half of a constant-pressure segment, once the
           // flow has settled after the pressure step.
@@ -653,6 +659,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           if (status.bonds_broken_tensile() > 0) row.set("r_tensile", status.r_tensile_m());
           if (status.bonds_broken_shear() > 0) row.set("r_shear", status.r_shear_m());
           timeseries.row(row.values());
+          row_mach = 0;
           if (snapshot_every > 0 && (status.cycle() >= next_snapshot || !failure.empty())) {
             lbm.field(field);
             const std::string name = snapshot_name(status.cycle());

@@ -12,6 +12,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -371,6 +372,23 @@ TEST(Coupled, AResumedSandProductionRunIsTheRunNeverStopped) {
     ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
   }
   ASSERT_EQ(summary(whole)["stages"].size(), 3u);
+  // Each row's max_mach is the largest over the exchanges since the row
+  // before, so the rows together hold the run's largest.
+  {
+    std::istringstream csv(slurp(whole / "timeseries.csv"));
+    std::string line, cell;
+    std::getline(csv, line);
+    std::size_t column = 0;
+    for (std::istringstream head(line); std::getline(head, cell, ',') && cell != "max_mach";) ++column;
+    double largest = 0;
+    while (std::getline(csv, line)) {
+      std::istringstream row(line);
+      for (std::size_t k = 0; k <= column; ++k) std::getline(row, cell, ',');
+      if (!cell.empty()) largest = std::max(largest, std::stod(cell));
+    }
+    EXPECT_GT(largest, 0.0);
+    EXPECT_DOUBLE_EQ(largest, summary(whole)["numerics"]["max_mach"].get<double>());
+  }
   // Stopped in its second level; resumed and killed (SIGKILL) in its third (the
   // resumed session's own checkpoint); resumed to the end.
   ASSERT_NO_FATAL_FAILURE(stop_after(tmp.path(), cut, "run " + ring + " --out " + quote(cut.string()), 1, 1,
