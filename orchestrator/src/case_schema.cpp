@@ -539,8 +539,8 @@ const Schema& schema() {
     t.leaf("dem.specimen.drill_loose", BDL_ACC(dem.specimen.drill_loose), "",
            "extension, ring: drilling also takes out the grains without a bond at the face");
     t.leaf("dem.specimen.boundary_speed_limit", BDL_ACC(dem.specimen.boundary_speed_limit_m_s), "m/s",
-           "extension, ring (native): a boundary grain whose surface moves faster than this (along its load, across it "
-           "or spinning; not against it) is not loaded; "
+           "extension, ring (native): a boundary grain that its load drives (v.f > 0) and whose surface moves "
+           "faster than this (|v| + |omega| r) is not loaded; "
            "omitted = no limit")
         .gt(0);
     t.leaf("dem.specimen.width", BDL_ACC(dem.specimen.width_m), "m", "rectangle")

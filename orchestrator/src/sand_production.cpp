@@ -84,6 +84,9 @@ struct StageRecord {
   // no segment of the stage ran into its second half (a stage cut short).
   std::optional<double> mass_drift;
   std::string type;
+  // Grain-cycles in which the boundary speed limit left a boundary grain
+  // unloaded (with dem.specimen.boundary_speed_limit only).
+  std::uint64_t unloaded = 0;
 };
 
 // run.json's layout; a resume refuses others. Format 1 (checkpoints at the
@@ -275,8 +278,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   spdlog::info("lattice {} x {}, h = {} m, tau = {}, dt_lb = {:.4e} s; n_sub = {}, dt_dem = {:.4e} s", lconf.nx(),
                lconf.ny(), c.lbm.spacing_m, c.lbm.tau, lconf.dt_s(), n_sub, coupled.dt_dem_s());
   if (c.dem.specimen.boundary_speed_limit_m_s)
-    spdlog::info("boundary speed limit {} m/s (an extension): a boundary grain whose surface moves faster (along its "
-                 "load, across it or spinning) is not loaded",
+    spdlog::info("boundary speed limit {} m/s (an extension): a boundary grain that its load drives and whose surface "
+                 "moves faster is not loaded",
                  *c.dem.specimen.boundary_speed_limit_m_s);
 
   // A resumed run's files are cut back to the checkpoint: the rows after it
@@ -318,7 +321,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   std::vector<std::uint32_t> inside;
 
   // The summary as of now: a run that fails later keeps its finished stages.
-  const auto stage_json = [](const StageRecord& st) {
+  const bool limited = c.dem.specimen.boundary_speed_limit_m_s.has_value();
+  const auto stage_json = [limited](const StageRecord& st) {
     json j;
     j["stress"] = st.stress;
     j["produced"] = st.produced;
@@ -329,6 +333,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     j["r_shear"] = st.r_shear;
     j["sanding_type"] = st.type;
     j["fluid_mass_drift"] = st.mass_drift ? json(*st.mass_drift) : json(nullptr);
+    if (limited) j["boundary_unloaded_grain_cycles"] = st.unloaded;
     return j;
   };
   // Grains in the ring as dem_adapter last counted them, less those removed since.
@@ -518,6 +523,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       st.produced = in_progress.at("produced").get<std::uint64_t>();
       st.per_segment = in_progress.at("per_segment").get<std::vector<std::uint64_t>>();
       if (!in_progress.at("mass_drift").is_null()) st.mass_drift = in_progress.at("mass_drift").get<double>();
+      // Checkpoints written before the count was kept start it from 0.
+      st.unloaded = in_progress.value("boundary_unloaded", std::uint64_t{0});
       if (st.per_segment.size() != segments) throw RunError("the checkpoint's stage has another number of segments");
     }
     v1::DemStatus status;
@@ -586,6 +593,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           done += ran;
           max_mach = std::max(max_mach, status.max_mach());
           row_mach = std::max(row_mach, status.max_mach());
+          st.unloaded += status.boundary_unloaded();
           // Erosion: every grain whose centre is in the cavity is produced.
           dem.state(state);
           grains_now = static_cast<std::uint64_t>(state.id_size());
@@ -692,6 +700,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           stage["produced"] = st.produced;
           stage["per_segment"] = st.per_segment;
           stage["mass_drift"] = st.mass_drift ? json(*st.mass_drift) : json(nullptr);
+          stage["boundary_unloaded"] = st.unloaded;
           checkpoint(s, k + 1, stage);
         }
       }
@@ -711,6 +720,9 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     close_stage();
     spdlog::info("stage {} ({:.0f} kPa): {} produced ({} in all), mean stress {:.4g} Pa (relaxation {:.3f}), {}",
                  s + 1, sigma / 1e3, st.produced, produced_total, st.mean_stress, st.relaxation, st.type);
+    if (limited)
+      spdlog::info("stage {}: the boundary speed limit left a boundary grain unloaded in {} grain-cycles", s + 1,
+                   st.unloaded);
     if (!initiation && st.produced > 0) initiation = sigma;
     const bool cat_now = stop_now ||
                          past_fraction() ||

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "bdl/dem/specimen.hpp"
 #include "bdl/dem/world.hpp"
@@ -98,6 +99,10 @@ struct NativeBackend::Impl {
   std::vector<double> hydro_fx, hydro_fy, hydro_t;
   std::vector<std::size_t> loaded;  // indices of the grains with a boundary part
   bool limited = false;             // the last run held the boundary to a speed limit
+  // Grain-cycles unloaded by the limit since status() last reported them. Not
+  // part of a checkpoint: the service reports a status after every run,
+  // before any save.
+  std::uint64_t unloaded_since_status = 0;
   std::uint64_t reloaded_at = 0;
   bool reload_due = true;
   std::optional<double> ring_stress;  // of the last run, when it loaded the ring
@@ -189,7 +194,7 @@ struct NativeBackend::Impl {
   // Load::boundary_speed_limit: the boundary part of each loaded grain that
   // does not outrun it (the external forces are composed again every step).
   void limit_load_speed(double speed) {
-    dem::limit_load_speed(*world, {boundary_fx, boundary_fy, hydro_fx, hydro_fy}, loaded, speed);
+    unloaded_since_status += dem::limit_load_speed(*world, {boundary_fx, boundary_fy, hydro_fx, hydro_fy}, loaded, speed);
   }
 
   void update_wall_lengths() {
@@ -586,6 +591,7 @@ Status NativeBackend::status() {
   s.r_tensile = m.r_count[0] ? m.r_sum[0] / static_cast<double>(m.r_count[0]) : 0.0;
   s.r_shear = m.r_count[1] ? m.r_sum[1] / static_cast<double>(m.r_count[1]) : 0.0;
   s.grains = w.size();
+  s.boundary_unloaded = std::exchange(m.unloaded_since_status, 0);
   const auto ev = w.events();
   s.events.reserve(ev.size() - m.reported);
   for (; m.reported < ev.size(); ++m.reported) {

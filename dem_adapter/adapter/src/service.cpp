@@ -444,6 +444,7 @@ void Service::run(const v1::DemRun& wire, v1::Reply& reply) {
   }
   out->set_area_m2(st.area);
   out->set_time_step_s(st.time_step);
+  out->set_boundary_unloaded(st.boundary_unloaded);
   if (coupling_) {
     const Coupling& c = *coupling_;
     out->set_exchanges(c.exchanges);

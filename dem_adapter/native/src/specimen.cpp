@@ -525,13 +525,13 @@ std::size_t limit_load_speed(World& world, const LoadParts& p, std::span<const s
   for (const std::size_t i : loaded) {
     if (i >= n) throw std::invalid_argument("load speed limit: grain index " + std::to_string(i) + " out of range");
     const double bx = p.boundary_fx[i], by = p.boundary_fy[i];
-    const double f = std::hypot(bx, by);
-    // Along the load, across it, and the spin's surface speed. Motion
-    // against the load is left out: the load itself brakes it.
-    const double along = f > 0 ? std::max(0.0, (vx[i] * bx + vy[i] * by) / f) : 0.0;
-    const double across = f > 0 ? std::abs(vy[i] * bx - vx[i] * by) / f : std::hypot(vx[i], vy[i]);
-    const double surface = std::hypot(along, across) + std::abs(omega[i]) * world.shape(i).bounding_radius();
-    const bool outruns = surface > speed;
+    // Only a load that drives its grain (v . f > 0) is withheld: one that
+    // brakes it stays, so a grain thrown back by its own contacts' energy
+    // when unloaded is loaded again at once (without this, at a limit below
+    // that throw, F / sqrt(k m), the unloading spread over the whole ring).
+    const bool driven = vx[i] * bx + vy[i] * by > 0;
+    const double surface = std::hypot(vx[i], vy[i]) + std::abs(omega[i]) * world.shape(i).bounding_radius();
+    const bool outruns = driven && surface > speed;
     fx[i] = outruns ? p.other_fx[i] : bx + p.other_fx[i];
     fy[i] = outruns ? p.other_fy[i] : by + p.other_fy[i];
     unloaded += outruns ? 1 : 0;

@@ -505,5 +505,57 @@ TEST(Coupled, AResumedRunKeepsTheDriftOfTheStageInProgress) {
   EXPECT_EQ(first_difference(whole / "timeseries.csv", cut / "timeseries.csv"), "");
 }
 
+// dem.specimen.boundary_speed_limit end to end: the run logs the limit,
+// records it in summary.specimen, and counts per stage the grain-cycles in
+// which it left a boundary grain unloaded (stages[].boundary_unloaded_grain_cycles);
+// the count of a stage cut by a stop is carried over the resume. A limit of
+// 5 cm/s acts while the stress ramps up at each level (thousands of
+// grain-cycles), yet the ring still carries its load: a grain its own
+// contacts throw back once unloaded (about F / sqrt(k m), 5 cm/s here at 50
+// kPa) is braked by its load, not unloaded. When the limit also unloaded
+// those, the first stage relaxed by 0.90 (0.03 and 0.05 without a limit).
+TEST(Coupled, TheBoundarySpeedLimitIsCountedPerStageOverAResume) {
+  TempDir tmp;
+  const fs::path whole = tmp.path() / "whole", cut = tmp.path() / "cut", free = tmp.path() / "free";
+  const std::string ring = small_ring_case() +
+                           " --set output.every=1000 --set 'schedule.confining_stress=[50e3, 100e3]'";
+  const std::string limited = ring + " --set dem.specimen.boundary_speed_limit=0.05";
+  {
+    auto orch = start_orchestrator(tmp.path(), "run " + limited + " --out " + quote(whole.string()));
+    ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
+  }
+  const std::string log = slurp(tmp.path() / "stdout.txt");
+  EXPECT_NE(log.find("boundary speed limit 0.05 m/s"), std::string::npos) << log;
+  EXPECT_NE(log.find("stage 2: the boundary speed limit left a boundary grain unloaded in"), std::string::npos);
+  const auto a = summary(whole);
+  ASSERT_EQ(a["stages"].size(), 2u);
+  EXPECT_EQ(a["specimen"]["boundary_speed_limit_m_s"].get<double>(), 0.05);
+  std::uint64_t unloaded = 0;
+  for (const auto& st : a["stages"]) {
+    unloaded += st.at("boundary_unloaded_grain_cycles").get<std::uint64_t>();
+    EXPECT_LT(st.at("stress_relaxation").get<double>(), 0.2) << st;
+  }
+  std::cout << "[ measured ] grain-cycles unloaded by the limit: " << a["stages"][0]["boundary_unloaded_grain_cycles"]
+            << " and " << a["stages"][1]["boundary_unloaded_grain_cycles"] << ", relaxation "
+            << a["stages"][0]["stress_relaxation"] << " and " << a["stages"][1]["stress_relaxation"] << "\n";
+  EXPECT_GT(unloaded, 0u);
+  ASSERT_NO_FATAL_FAILURE(stop_after(tmp.path(), cut, "run " + limited + " --out " + quote(cut.string()), 1, 1,
+                                     rows(whole / "timeseries.csv")));
+  {
+    auto orch = start_orchestrator(tmp.path(), "resume " + quote(cut.string()));
+    ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
+  }
+  EXPECT_EQ(summary(cut)["stages"], a["stages"]);
+  // Without the limit there is no count.
+  {
+    auto orch = start_orchestrator(tmp.path(), "run " + ring + " --set 'schedule.confining_stress=[50e3]' --out " +
+                                                   quote(free.string()));
+    ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
+  }
+  const auto f = summary(free);
+  EXPECT_FALSE(f["stages"][0].contains("boundary_unloaded_grain_cycles"));
+  EXPECT_TRUE(f["specimen"]["boundary_speed_limit_m_s"].is_null());
+}
+
 }  // namespace
 }  // namespace bdl::orchestrator

@@ -376,23 +376,35 @@ TEST(AdapterService, TheBondModelAndTheBalancedLoadsReachTheDem) {
 
 // dem.specimen.boundary_speed_limit reaches the DEM: an unbonded ring of 80
 // grains whose load jumps from 12.5 to 400 kPa rushes in; with its boundary
-// grains held to 0.05 m/s along their loads, it moves far slower. The limit
-// is range-checked.
+// grains held to 0.05 m/s, it moves far slower, and each request reports the
+// grain-cycles the limit left unloaded. The limit is range-checked.
 TEST(AdapterService, TheBoundarySpeedLimitReachesTheDem) {
+  struct Peak {
+    double kinetic_energy = 0;  // J
+    std::uint64_t unloaded = 0;  // grain-cycles, summed over the requests
+  };
   auto peak_kinetic_energy = [](double limit) {
     Fixture f;
     f.configure(config(80, 0));
     EXPECT_TRUE(f.prepare(ring(false, true)).has_dem_prepared()) << f.rep.DebugString();
     v1::DemLoad l = ring_stress(400e3);
     l.set_boundary_speed_limit_m_s(limit);
-    double peak = 0;
-    for (int k = 0; k < 20; ++k) peak = std::max(peak, f.run(50, l).dem_status().kinetic_energy_j());
-    return peak;
+    Peak p;
+    for (int k = 0; k < 20; ++k) {
+      const auto& st = f.run(50, l).dem_status();
+      p.kinetic_energy = std::max(p.kinetic_energy, st.kinetic_energy_j());
+      p.unloaded += st.boundary_unloaded();
+    }
+    return p;
   };
-  const double free = peak_kinetic_energy(0), limited = peak_kinetic_energy(0.05);
-  std::cout << "[ measured ] peak kinetic energy after a jump to 400 kPa: " << free << " J free, " << limited
-            << " J with the boundary held to 0.05 m/s\n";
-  EXPECT_LT(limited, 0.1 * free);
+  const Peak free = peak_kinetic_energy(0), limited = peak_kinetic_energy(0.05);
+  std::cout << "[ measured ] peak kinetic energy after a jump to 400 kPa: " << free.kinetic_energy << " J free, "
+            << limited.kinetic_energy << " J with the boundary held to 0.05 m/s, which left grains unloaded in "
+            << limited.unloaded << " grain-cycles of 1000 cycles\n";
+  EXPECT_LT(limited.kinetic_energy, 0.1 * free.kinetic_energy);
+  // Each request reports the grain-cycles the limit unloaded: none without it.
+  EXPECT_EQ(free.unloaded, 0u);
+  EXPECT_GT(limited.unloaded, 0u);
   Fixture f;
   f.configure(config(80, 0));
   ASSERT_TRUE(f.prepare(ring(false, true)).has_dem_prepared());

@@ -266,24 +266,25 @@ TEST(Specimen, AGrainThatOutrunsItsLoadIsNotLoaded) {
   EXPECT_GT(limited.across, 0.0);
 }
 
-// Which grains limit_load_speed unloads: those whose surface moves faster
-// than the limit along their load, across it or by spinning; one as fast
-// against its load, or slower, keeps boundary + other exactly.
-TEST(Specimen, AGrainWhoseSurfaceOutrunsTheLimitIsUnloaded) {
+// Which grains limit_load_speed unloads: those their load drives (v . f > 0)
+// whose surface, |v| + |omega| r_b, moves faster than the limit, however
+// they move; a grain the load brakes or does no work on, or one slower,
+// keeps boundary + other exactly.
+TEST(Specimen, ADrivenGrainWhoseSurfaceOutrunsTheLimitIsUnloaded) {
   World w(WorldParams{});
   const auto at = [&](double x, Vec2 v, double omega = 0) {
     return w.add_grain(Shape::regular_polygon(8, 3e-3), {x, 0.05, 0}, v, omega);
   };
   at(0.00, {-0.6, 0});  // along its load (-x), faster than 0.5 m/s
   at(0.01, {-0.4, 0});  // along, slower
-  at(0.02, {0.6, 0});   // against, faster
+  at(0.02, {0.6, 0});   // against, faster: the load brakes it
   at(0.03, {-0.6, 0});  // as fast along, but not among the loaded
-  at(0.04, {0, 0.6});   // across, faster
-  at(0.05, {0, 0.4});   // across, slower
+  at(0.04, {-0.05, 0.6});  // mostly across, driven, faster
+  at(0.05, {0, 0.6});      // across only: the load does no work on it
   const double rb = w.shape(0).bounding_radius();
-  at(0.06, {}, 0.6 / rb);   // spinning: its corners at 0.6 m/s
-  at(0.07, {}, -0.4 / rb);  // spinning slower
-  at(0.08, {0.45, 0.4});         // 0.6 m/s, but against and across: 0.4 m/s counts
+  at(0.06, {-0.01, 0}, 0.6 / rb);  // driven slowly, spinning: its corners at 0.61 m/s
+  at(0.07, {-0.01, 0}, -0.4 / rb);  // spinning slower
+  at(0.08, {0.45, 0.4}, 0.6 / rb);  // fast and spinning, but braked
   const std::vector<double> bfx(9, -100.0), bfy(9, 0.0);
   const std::vector<double> ofx{1, 2, 3, 4, 5, 6, 7, 8, 9}, ofy(9, 0.5);
   const std::vector<std::size_t> loaded{0, 1, 2, 4, 5, 6, 7, 8};

@@ -147,8 +147,8 @@ struct Load {
   LoadKind kind = LoadKind::none;
   double stress = 0;            // Pa, ring_stress
   // m/s, ring_stress, an extension (0 = none, DESIGN.md 7): a boundary grain
-  // whose surface moves faster than this (along its load, across it or
-  // spinning) is not loaded until it is slower (dem::limit_load_speed).
+  // that its load drives and whose surface moves faster than this is not
+  // loaded until it is slower (dem::limit_load_speed).
   double boundary_speed_limit = 0;
   std::vector<WallLoad> walls;  // walls: left, right, bottom, top
 };
@@ -173,6 +173,9 @@ struct Status {
   std::vector<BondBreakEvent> events;  // since the previous status()
   double area = 0;       // m^2, the stress's area
   double time_step = 0;  // s, of the last run
+  // Grain-cycles in which Load::boundary_speed_limit left a boundary grain
+  // unloaded, since the previous status().
+  std::uint64_t boundary_unloaded = 0;
 };
 
 // A grain's shape for the fluid side: a disc or a convex polygon.

@@ -238,18 +238,21 @@ class RingBoundary {
 // and runs across its load (at B1H20's loaded edge, a grain with a single
 // contact reached 1 m/s and 900 rad/s while moving along its load at 0.13
 // m/s). So the limit bounds the fastest point of the grain's surface,
-// counting its motion along the load, across it and its spin; motion
-// against the load is left out, as the load itself brakes it. A grain
+// |v| + |omega| r_b, however it moves, but withholds only a load that drives
+// its grain (v . f > 0): a load that brakes a grain stays. A grain unloaded
+// is thrown back by its compressed contacts at about F / sqrt(k m) (5 cm/s
+// for a 17 g grain under 100 N); were that throw's sideways part to keep it
+// unloaded, the unloading would spread round the ring. A driven grain
 // faster than the limit is not loaded until it is slower again.
 struct LoadParts {
   std::span<const double> boundary_fx, boundary_fy;  // N, the boundary's part, by world index
   std::span<const double> other_fx, other_fy;        // N, the rest (the fluid's), by world index
 };
 // Writes the world's external force of each grain of `loaded` (world
-// indices): boundary + other, or other alone where the grain's surface
-// speed, |max(0, v . d) d + (v . t) t| + |omega| * bounding radius with d
-// the boundary force's direction and t across it, exceeds `speed` (m/s, > 0). Returns how many
-// grains were left unloaded. Throws std::invalid_argument for a speed that
+// indices): boundary + other, or other alone where the boundary force f
+// drives the grain (v . f > 0) and its surface speed |v| + |omega| *
+// bounding radius exceeds `speed` (m/s, > 0). Returns how many grains were
+// left unloaded. Throws std::invalid_argument for a speed that
 // is not > 0, or parts shorter than the world.
 std::size_t limit_load_speed(World& world, const LoadParts& parts, std::span<const std::size_t> loaded, double speed);
 
