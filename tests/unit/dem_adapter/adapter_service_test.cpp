@@ -69,6 +69,14 @@ class Fixture {
     req.mutable_dem_state();
     return send(req);
   }
+  const v1::Reply& save_state(const std::string& path) {
+    req.mutable_save_state()->set_path(path);
+    return send(req);
+  }
+  const v1::Reply& load_state(const std::string& path) {
+    req.mutable_load_state()->set_path(path);
+    return send(req);
+  }
   Service service;
   v1::Request req;
   v1::Reply rep;
@@ -319,9 +327,7 @@ TEST(AdapterService, ACheckpointReadBackRunsOnToTheBit) {
   a.configure(config(150, 50));
   a.prepare(ring(true, true));
   a.run(750, ring_stress(12.5e3));
-  v1::Request save;
-  save.mutable_save_state()->set_path(path);
-  ASSERT_TRUE(a.send(save).has_ack());
+  ASSERT_TRUE(a.save_state(path).has_ack());
   const auto sa = a.run(1250, ring_stress(12.5e3)).dem_status();
   ASSERT_GT(sa.event_cycle_size(), 0) << "no bond broke after the save: the events are not tested";
   const auto xa = a.state().dem_state();
@@ -330,9 +336,7 @@ TEST(AdapterService, ACheckpointReadBackRunsOnToTheBit) {
   v1::DemConfig two = config(150, 50);
   two.set_threads(2);
   b.configure(two);
-  v1::Request load;
-  load.mutable_load_state()->set_path(path);
-  const auto back = b.send(load).dem_prepared();
+  const auto back = b.load_state(path).dem_prepared();
   EXPECT_EQ(back.grains(), static_cast<std::uint32_t>(xa.id_size()));
   const auto sb = b.run(1250, ring_stress(12.5e3)).dem_status();
   EXPECT_EQ(sa.SerializeAsString(), sb.SerializeAsString());
@@ -340,12 +344,10 @@ TEST(AdapterService, ACheckpointReadBackRunsOnToTheBit) {
 
   Fixture c;
   c.configure(config(150, 60));
-  EXPECT_THROW(c.send(load), RequestError);
+  EXPECT_THROW(c.load_state(path), RequestError);
   Fixture d;
   d.configure(config(150, 50));
-  v1::Request not_one;
-  not_one.mutable_load_state()->set_path(path + ".missing");
-  EXPECT_THROW(d.send(not_one), RequestError);
+  EXPECT_THROW(d.load_state(path + ".missing"), RequestError);
 }
 
 // dem.bond.model and dem.specimen.balanced_load reach the DEM: the same
@@ -423,16 +425,12 @@ TEST(AdapterService, ACheckpointReadBackRunsOnUnderTheBoundarySpeedLimit) {
   a.configure(config(80, 0));
   ASSERT_TRUE(a.prepare(ring(false, true)).has_dem_prepared());
   a.run(120, l);  // the first re-detection at the new stress, then 120 cycles of the rush
-  v1::Request save;
-  save.mutable_save_state()->set_path(path);
-  ASSERT_TRUE(a.send(save).has_ack());
+  ASSERT_TRUE(a.save_state(path).has_ack());
   a.run(300, l);
   const auto xa = a.state().dem_state();
   Fixture b;
   b.configure(config(80, 0));
-  v1::Request load;
-  load.mutable_load_state()->set_path(path);
-  ASSERT_TRUE(b.send(load).has_dem_prepared());
+  ASSERT_TRUE(b.load_state(path).has_dem_prepared());
   b.run(300, l);
   EXPECT_EQ(xa.SerializeAsString(), b.state().dem_state().SerializeAsString());
 }
@@ -449,15 +447,11 @@ TEST(AdapterService, ARunWithoutTheLimitAfterOneWithItLoadsEveryBoundaryGrain) {
   a.configure(config(80, 0));
   ASSERT_TRUE(a.prepare(ring(false, true)).has_dem_prepared());
   a.run(120, limited);
-  v1::Request save;
-  save.mutable_save_state()->set_path(path);
-  ASSERT_TRUE(a.send(save).has_ack());
+  ASSERT_TRUE(a.save_state(path).has_ack());
   a.run(50, ring_stress(400e3));
   Fixture b;
   b.configure(config(80, 0));
-  v1::Request load;
-  load.mutable_load_state()->set_path(path);
-  ASSERT_TRUE(b.send(load).has_dem_prepared());
+  ASSERT_TRUE(b.load_state(path).has_dem_prepared());
   b.run(50, ring_stress(400e3));
   EXPECT_EQ(a.state().dem_state().SerializeAsString(), b.state().dem_state().SerializeAsString());
   v1::DemLoad none;
