@@ -216,6 +216,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
                  segment_done > 0 ? fmt::format(" and {} segments of the next", segment_done) : "",
                  ck.at("cycle").get<std::uint64_t>(), back.grains(), ck.at("produced_total").get<std::uint64_t>());
   } else {
+    // Lattice settings the flow cannot run on (the Mach check) are refused
+    // before the preparation's minutes, on the nominal ring; the lattice is
+    // configured again around the ring the preparation gives.
+    lbm.configure(ring_lbm_config(c, c.dem.specimen.outer_radius_m, cavity_r));
     v1::DemPrepare p;
     p.mutable_ring()->set_outer_radius_m(c.dem.specimen.outer_radius_m);
     p.mutable_ring()->set_cavity_diameter_m(c.dem.specimen.cavity_diameter_m);

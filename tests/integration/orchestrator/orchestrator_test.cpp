@@ -132,6 +132,26 @@ TEST(Orchestrator, ARefusedConfigurationFailsWithOneLine) {
   EXPECT_FALSE(any_process_mentions((out / "lbm.sock").string()));
 }
 
+// Lattice settings refused by the Mach check end a sand production run before
+// the specimen is prepared (at the study's scale the preparation takes 25 s
+// or more): no specimen in the summary, no preparation in the progress.
+TEST(Orchestrator, ASandProductionRunWithARefusedLatticeEndsBeforeThePreparation) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "sp";
+  // tau = 1.5 puts the expected Mach number at 0.19 at the case's h = 0.2 mm.
+  const auto r = run(tmp.path(), "run " + quote((kSource / "cases/ci/sand_production_unbonded.yaml").string()) +
+                                     " --out " + quote(out.string()) + " --set lbm.tau=1.5");
+  EXPECT_EQ(r.status.code, 1) << r.status.describe();
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("Mach"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("preparing a ring"), std::string::npos) << r.out;
+  const auto s = summary(out);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_FALSE(s.contains("specimen")) << s.dump(2);
+  EXPECT_FALSE(any_process_mentions((out / "lbm.sock").string()));
+  EXPECT_FALSE(any_process_mentions((out / "dem.sock").string()));
+}
+
 // A flow the lattice cannot carry (Mach above 0.3) ends a sand production
 // run as failed, with what it failed in kept: the last row, a last fluid and
 // particle snapshot, the interrupted stage (outside `stages`, which a sweep
