@@ -2,6 +2,7 @@
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/gen)
 add_library(bdl_protocol
   bdl/v1/bdl.proto
+  src/stop_signal.cpp
   src/transport.cpp)
 add_library(bdl::protocol ALIAS bdl_protocol)
 protobuf_generate(TARGET bdl_protocol

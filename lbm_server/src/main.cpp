@@ -3,16 +3,11 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include <csignal>
 #include <cstdio>
 
 #include "bdl/lbm/service.hpp"
+#include "bdl/protocol/stop_signal.hpp"
 #include "bdl/protocol/transport.hpp"
-
-namespace {
-volatile std::sig_atomic_t g_stop = 0;  // the only thing a signal handler may touch
-extern "C" void on_signal(int) { g_stop = 1; }
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"bdl lattice Boltzmann server (D2Q9, immersed moving boundary)"};
@@ -25,16 +20,15 @@ int main(int argc, char** argv) {
   spdlog::set_level(spdlog::level::from_str(level));
   spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [lbm_server] [%l] %v");
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  bdl::protocol::install_stop_signals();
   try {
     bdl::protocol::Context context;
     bdl::protocol::Server server(context, bind, {.name = "lbm_server"});
     spdlog::info("listening on {}", server.endpoint());
     bdl::lbm::Service service;
     server.serve([&](const bdl::v1::Request& req, bdl::v1::Reply& rep) { return service.handle(req, rep); },
-                 [] { return g_stop != 0; });
-    spdlog::info(g_stop ? "stopped by signal" : "done");
+                 bdl::protocol::stop_requested);
+    spdlog::info(bdl::protocol::stop_requested() ? "stopped by signal" : "done");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lbm_server: %s\n", e.what());
     return 1;

@@ -3,17 +3,12 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include <csignal>
 #include <cstdio>
 
 #include "bdl/dem_adapter/backends.hpp"
 #include "bdl/dem_adapter/service.hpp"
+#include "bdl/protocol/stop_signal.hpp"
 #include "bdl/protocol/transport.hpp"
-
-namespace {
-volatile std::sig_atomic_t g_stop = 0;  // the only thing a signal handler may touch
-extern "C" void on_signal(int) { g_stop = 1; }
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"bdl DEM adapter (native polygon DEM; LIGGGHTS 3.8 as a library)"};
@@ -36,16 +31,15 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  bdl::protocol::install_stop_signals();
   try {
     bdl::protocol::Context context;
     bdl::protocol::Server server(context, bind, {.name = "dem_adapter"});
     spdlog::info("listening on {} ({} backend)", server.endpoint(), backend->name());
-    bdl::dem_adapter::Service service(std::move(backend), [] { return g_stop != 0; });
+    bdl::dem_adapter::Service service(std::move(backend), bdl::protocol::stop_requested);
     server.serve([&](const bdl::v1::Request& req, bdl::v1::Reply& rep) { return service.handle(req, rep); },
-                 [] { return g_stop != 0; });
-    spdlog::info(g_stop ? "stopped by signal" : "done");
+                 bdl::protocol::stop_requested);
+    spdlog::info(bdl::protocol::stop_requested() ? "stopped by signal" : "done");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dem_adapter: %s\n", e.what());
     return 1;

@@ -152,6 +152,35 @@ TEST(Orchestrator, ASandProductionRunWithARefusedLatticeEndsBeforeThePreparation
   EXPECT_FALSE(any_process_mentions((out / "dem.sock").string()));
 }
 
+// The servers an orchestrator started go with it when it is killed outright
+// (SIGKILL: nothing of its own runs), even in the middle of a long request:
+// here the preparation of the study's ring, some 25 s of dem_adapter's, with
+// the lattice already configured. Nobody is left to read their answer, and a
+// server left running keeps its endpoint in the run folder.
+TEST(Orchestrator, TheServersOfAKilledOrchestratorDoNotOutliveIt) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "b1h20";
+  const fs::path so = tmp.path() / "stdout.txt", se = tmp.path() / "stderr.txt";
+  auto c = start(tmp.path(), "run " + quote((kSource / "cases/twhc/B1H20.yaml").string()) + " --out " +
+                                 quote(out.string()),
+                 so, se);
+  for (int i = 0; i < 1200 && slurp(so).find("preparing a ring") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  ASSERT_NE(slurp(so).find("preparing a ring"), std::string::npos) << slurp(so) << slurp(se);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // well into the preparation
+  ASSERT_TRUE(any_process_mentions((out / "dem.sock").string()));
+  c.send_signal(SIGKILL);
+  const auto st = c.wait_for(std::chrono::seconds(10));
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->signal, SIGKILL) << st->describe();
+  bool gone = false;
+  for (int i = 0; i < 120 && !gone; ++i) {  // 3 s, against a preparation of 25 s
+    gone = !any_process_mentions((out / "dem.sock").string()) && !any_process_mentions((out / "lbm.sock").string());
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  EXPECT_TRUE(gone) << "a server still runs 3 s after its orchestrator was killed";
+}
+
 // A flow the lattice cannot carry (Mach above 0.3) ends a sand production
 // run as failed, with what it failed in kept: the last row, a last fluid and
 // particle snapshot, the interrupted stage (outside `stages`, which a sweep
