@@ -583,6 +583,10 @@ const Schema& schema() {
            "outer minus inner, equal shares of a stage")
         .ge(0).items(1);
     t.leaf("schedule.stop_at_catastrophic", BDL_ACC(schedule.stop_at_catastrophic), "", "");
+    t.leaf("schedule.ramp_cycles", BDL_ACC(schedule.ramp_cycles), "",
+           "extension: cycles of each stress and pressure ramp (0 = a step; at most the stage, half the "
+           "segment); omitted = output.every")
+        .ge(0);
 
     t.group("criteria");
     t.group("criteria.catastrophic");

@@ -306,6 +306,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   const std::size_t segments = sch.pressure_ramp_pa.size();
   const auto per_stage = static_cast<std::uint64_t>(sch.cycles_per_stage);
   const auto every = static_cast<std::uint64_t>(std::max<std::int64_t>(1, c.output.every));
+  // The length of each stress and pressure ramp: one output interval unless
+  // schedule.ramp_cycles says otherwise (so that a finer time series need not
+  // change the loading).
+  const std::uint64_t ramp = c.schedule.ramp_cycles ? static_cast<std::uint64_t>(*c.schedule.ramp_cycles) : every;
   const auto snapshot_every = static_cast<std::uint64_t>(std::max<std::int64_t>(0, c.output.snapshot_every));
   const std::uint64_t total_cycles = per_stage * sch.confining_stress_pa.size();
 
@@ -510,10 +514,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     load.set_stress_pa(sigma);
     load.set_boundary_speed_limit_m_s(c.dem.specimen.boundary_speed_limit_m_s.value_or(0.0));
     // The new stress is reached in about ten increments over the stage's first
-    // output interval: a sudden step shakes the ring (grains at metres per
+    // `ramp` cycles: a sudden step shakes the ring (grains at metres per
     // second, the lattice past Mach 0.1) in a way the study's quasi-static
     // loading does not mean.
-    LoadRamp stress_ramp(previous_sigma, sigma, std::min(every, per_stage));
+    LoadRamp stress_ramp(previous_sigma, sigma, std::min(ramp, per_stage));
     std::uint64_t stage_start = cycle_now;
     StageRecord st;
     st.stress = sigma;
@@ -522,7 +526,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     if (s == first_stage && first_segment > 0) {
       k0 = first_segment;
       stage_start = in_progress.at("start_cycle").get<std::uint64_t>();
-      stress_ramp = LoadRamp::resumed(previous_sigma, sigma, std::min(every, per_stage),
+      stress_ramp = LoadRamp::resumed(previous_sigma, sigma, std::min(ramp, per_stage),
                                       in_progress.at("ramp_left").get<std::uint64_t>());
       st.produced = in_progress.at("produced").get<std::uint64_t>();
       st.per_segment = in_progress.at("per_segment").get<std::vector<std::uint64_t>>();
@@ -566,13 +570,13 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
         const std::uint64_t share = per_stage / segments + (k + 1 == segments ? per_stage % segments : 0);
         // The outer pressure goes from the one applied (the segment before,
         // the last of the stage before, 0 Pa before the first) to dp in about
-        // ten increments over the segment's first output interval, as the
+        // ten increments over the segment's first `ramp` cycles, as the
         // stress does: a step launches a sound wave that the ring focuses on
         // the cavity (Mach 0.125 after the paper case's step from 6 kPa to 0)
         // and that the nearly inviscid lattice carries for a whole segment.
         // Over at most half the segment: the drift is measured over the second.
         const double dp_from = k > 0 ? sch.pressure_ramp_pa[k - 1] : s > 0 ? sch.pressure_ramp_pa.back() : 0.0;
-        LoadRamp dp_ramp(dp_from, dp, dp_from != dp ? std::min(every, share / 2) : 0);
+        LoadRamp dp_ramp(dp_from, dp, dp_from != dp ? std::min(ramp, share / 2) : 0);
         double dp_now = dp;
         if (!dp_ramp.active()) lbm.set_pressure("outer", dp);
         double segment_mass_mid = 0;

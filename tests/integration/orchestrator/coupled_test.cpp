@@ -17,9 +17,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
+#include <string>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <vector>
 
 #include "bdl/orchestrator/child_process.hpp"
 #include "bdl/protocol/transport.hpp"
@@ -555,6 +558,63 @@ TEST(Coupled, TheBoundarySpeedLimitIsCountedPerStageOverAResume) {
   const auto f = summary(free);
   EXPECT_FALSE(f["stages"][0].contains("boundary_unloaded_grain_cycles"));
   EXPECT_TRUE(f["specimen"]["boundary_speed_limit_m_s"].is_null());
+}
+
+// timeseries.csv's rows by their cycle (the first column), without max_mach:
+// the largest since the row before, which a finer series reads over less.
+std::map<std::string, std::string> rows_by_cycle(const fs::path& csv) {
+  const auto fields = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::istringstream in(line);
+    for (std::string x; std::getline(in, x, ',');) f.push_back(x);
+    return f;
+  };
+  std::map<std::string, std::string> out;
+  std::istringstream in(slurp(csv));
+  std::string line;
+  std::getline(in, line);
+  const auto header = fields(line);
+  const auto mach = std::find(header.begin(), header.end(), "max_mach") - header.begin();
+  EXPECT_LT(static_cast<std::size_t>(mach), header.size()) << line;
+  while (std::getline(in, line)) {
+    auto f = fields(line);
+    if (static_cast<std::size_t>(mach) < f.size()) f[static_cast<std::size_t>(mach)].clear();
+    std::string row;
+    for (const auto& x : f) row += x + ",";
+    out[f.at(0)] = row;
+  }
+  return out;
+}
+
+// schedule.ramp_cycles pins the stress and pressure ramps: with it, a time
+// series twice as fine is the same trajectory, row for row where both have
+// one (max_mach aside); without it the ramps follow output.every, and the
+// rows part.
+TEST(Coupled, RampCyclesMakeTheTrajectoryIndependentOfTheRowInterval) {
+  TempDir tmp;
+  const std::string ring = small_ring_case() + " --set 'schedule.confining_stress=[50e3]'";
+  const fs::path coarse = tmp.path() / "coarse", pinned = tmp.path() / "pinned", loose = tmp.path() / "loose";
+  for (const auto& [dir, extra] : {std::pair{coarse, std::string(" --set output.every=2000")},
+                                   std::pair{pinned, std::string(" --set output.every=1000 --set schedule.ramp_cycles=2000")},
+                                   std::pair{loose, std::string(" --set output.every=1000")}}) {
+    auto orch = start_orchestrator(tmp.path(), "run " + ring + extra + " --out " + quote(dir.string()));
+    ASSERT_EQ(finish(orch), 0) << slurp(tmp.path() / "stderr.txt");
+  }
+  const auto a = rows_by_cycle(coarse / "timeseries.csv"), b = rows_by_cycle(pinned / "timeseries.csv"),
+             c = rows_by_cycle(loose / "timeseries.csv");
+  ASSERT_GE(a.size(), 3u);
+  EXPECT_GT(b.size(), a.size());
+  std::size_t common = 0, parted = 0;
+  for (const auto& [cycle, row] : a) {
+    if (const auto it = b.find(cycle); it != b.end()) {
+      ++common;
+      EXPECT_EQ(it->second, row) << "cycle " << cycle;
+    }
+    if (const auto it = c.find(cycle); it != c.end() && it->second != row) ++parted;
+  }
+  EXPECT_EQ(common, a.size());
+  EXPECT_GT(parted, 0u) << "without ramp_cycles the finer rows should have shortened the ramps";
+  EXPECT_EQ(summary(pinned)["stages"][0]["produced"], summary(coarse)["stages"][0]["produced"]);
 }
 
 }  // namespace

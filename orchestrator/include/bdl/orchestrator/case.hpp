@@ -151,6 +151,11 @@ struct ScheduleParams {
   std::int64_t cycles_per_stage = 2000000;
   std::vector<double> pressure_ramp_pa{0.0, 1.5e3, 3.0e3, 4.5e3, 6.0e3};
   bool stop_at_catastrophic = true;
+  // Extension: DEM cycles over which each new stress and each new pressure
+  // difference is reached (about ten increments; 0 = a step); omitted = one
+  // output.every, as before the key. At most the stage (stress) and half
+  // the segment (pressure).
+  std::optional<std::int64_t> ramp_cycles;
   bool operator==(const ScheduleParams&) const = default;
 };
 
