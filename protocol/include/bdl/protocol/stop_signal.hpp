@@ -9,8 +9,10 @@
 // server whose orchestrator was killed in the middle of a long request (the
 // preparation of a ring, DEM cycles without the lattice) would otherwise run
 // that request to its end and keep its endpoint in the run folder as long.
-// So when the parent has changed, the signal ends the process at once, with
-// status 128 + the signal.
+// So when the server was started that way (PR_GET_PDEATHSIG set) and its
+// parent has changed, the signal ends the process at once, with status 128 +
+// the signal. A server started by hand stops after answering, whoever its
+// parent is by then.
 namespace bdl::protocol {
 
 // Installs the handlers and records the current parent process. Call once,
