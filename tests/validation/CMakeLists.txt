@@ -49,8 +49,11 @@ target_compile_definitions(sand_production_validation_tests PRIVATE
   BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   BDL_HAVE_LIGGGHTS=$<BOOL:${LIGGGHTS_FOUND}>)
 add_dependencies(sand_production_validation_tests orchestrator lbm_server dem_adapter)
+# Each trend test runs six coupled rings one after the other: 431-448 s and,
+# on a slower day of the same 2-core machine, 564 s at ctest -j2. The timeout
+# only guards against a hang, so it keeps a margin over that spread.
 gtest_discover_tests(sand_production_validation_tests TEST_PREFIX "validation.sand_production." DISCOVERY_TIMEOUT 30
-  PROPERTIES TIMEOUT 600)
+  PROPERTIES TIMEOUT 900)
 
 # The native DEM's specimen preparation (placement, compaction, bonding,
 # drilling, hold) on a reduced ring and rectangle, in-process.
