@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   try {
     bdl::protocol::Context context;
     bdl::protocol::Server server(context, bind, {.name = "lbm_server"});
+    bdl::protocol::remove_on_early_exit(server.endpoint());
     spdlog::info("listening on {}", server.endpoint());
     bdl::lbm::Service service;
     server.serve([&](const bdl::v1::Request& req, bdl::v1::Reply& rep) { return service.handle(req, rep); },

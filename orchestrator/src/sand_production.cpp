@@ -219,6 +219,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     // Lattice settings the flow cannot run on (the Mach check) are refused
     // before the preparation's minutes, on the nominal ring; the lattice is
     // configured again around the ring the preparation gives.
+    spdlog::info("checking the lattice on the nominal ring (radius {} m) before the preparation",
+                 c.dem.specimen.outer_radius_m);
     lbm.configure(ring_lbm_config(c, c.dem.specimen.outer_radius_m, cavity_r));
     v1::DemPrepare p;
     p.mutable_ring()->set_outer_radius_m(c.dem.specimen.outer_radius_m);

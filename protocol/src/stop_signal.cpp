@@ -3,21 +3,33 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <csignal>
+#include <cstring>
+#include <string_view>
 
 namespace bdl::protocol {
 
 namespace {
-// A signal handler may touch nothing else; all three are set before the
-// handlers are installed and only read (or g_stop set to 1) after.
+// A signal handler may touch nothing else. The parent and the tie to it are
+// set before the handlers are installed, the socket file once after the bind
+// (its flag last); the handler only reads them and sets g_stop.
 volatile std::sig_atomic_t g_stop = 0;
 pid_t g_parent = 0;
 bool g_tied_to_parent = false;
+char g_socket_file[4096] = {};
+volatile std::sig_atomic_t g_socket_file_set = 0;  // set after g_socket_file is whole
 
 extern "C" void on_stop_signal(int sig) {
   // getppid and _exit are async-signal-safe; a reparented server (its
   // starter gone) has nobody to answer, so nothing is lost by not waiting.
-  if (g_tied_to_parent && ::getppid() != g_parent) ::_exit(128 + sig);
+  if (g_tied_to_parent && ::getppid() != g_parent) {
+    if (g_socket_file_set != 0) {
+      std::atomic_signal_fence(std::memory_order_acquire);
+      ::unlink(g_socket_file);  // async-signal-safe too
+    }
+    ::_exit(128 + sig);
+  }
   g_stop = 1;
 }
 }  // namespace
@@ -37,5 +49,16 @@ void install_stop_signals() {
 }
 
 bool stop_requested() { return g_stop != 0; }
+
+void remove_on_early_exit(const std::string& endpoint) {
+  constexpr std::string_view kIpc = "ipc://";
+  // An abstract socket (ipc://@name) has no file.
+  if (endpoint.rfind(kIpc, 0) != 0 || endpoint.size() <= kIpc.size() || endpoint[kIpc.size()] == '@') return;
+  const std::string path = endpoint.substr(kIpc.size());
+  if (path.size() >= sizeof g_socket_file) return;  // longer than any socket path the kernel takes
+  std::memcpy(g_socket_file, path.c_str(), path.size() + 1);
+  std::atomic_signal_fence(std::memory_order_release);  // the path before its flag, for the handler
+  g_socket_file_set = 1;
+}
 
 }  // namespace bdl::protocol

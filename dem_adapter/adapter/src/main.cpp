@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   try {
     bdl::protocol::Context context;
     bdl::protocol::Server server(context, bind, {.name = "dem_adapter"});
+    bdl::protocol::remove_on_early_exit(server.endpoint());
     spdlog::info("listening on {} ({} backend)", server.endpoint(), backend->name());
     bdl::dem_adapter::Service service(std::move(backend), bdl::protocol::stop_requested);
     server.serve([&](const bdl::v1::Request& req, bdl::v1::Reply& rep) { return service.handle(req, rep); },

@@ -589,7 +589,8 @@ std::map<std::string, std::string> rows_by_cycle(const fs::path& csv) {
 // schedule.ramp_cycles pins the stress and pressure ramps: with it, a time
 // series twice as fine is the same trajectory, row for row where both have
 // one (max_mach aside); without it the ramps follow output.every, and the
-// rows part.
+// rows part. (Both intervals are at least the 500-cycle erosion interval,
+// which then sets the requests; orchestrator/README.md.)
 TEST(Coupled, RampCyclesMakeTheTrajectoryIndependentOfTheRowInterval) {
   TempDir tmp;
   const std::string ring = small_ring_case() + " --set 'schedule.confining_stress=[50e3]'";

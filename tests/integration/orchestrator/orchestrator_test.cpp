@@ -179,6 +179,10 @@ TEST(Orchestrator, TheServersOfAKilledOrchestratorDoNotOutliveIt) {
     if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
   EXPECT_TRUE(gone) << "a server still runs 3 s after its orchestrator was killed";
+  // Nor do they leave their socket files (a next run removes stale ones in
+  // the run folder, but not those of the short paths in /tmp).
+  EXPECT_FALSE(fs::exists(out / "dem.sock"));
+  EXPECT_FALSE(fs::exists(out / "lbm.sock"));
 }
 
 // A flow the lattice cannot carry (Mach above 0.3) ends a sand production

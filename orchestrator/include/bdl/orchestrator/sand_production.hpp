@@ -11,8 +11,9 @@
 // frame's inner edge. For each confining stress of the schedule,
 // cycles_per_stage DEM cycles with the outer pressure stepping through
 // pressure_ramp in equal shares (inner at 0), each change (the stress's too)
-// reached in ten increments over the first output interval of its segment
-// (stage; for the pressure at most half the segment), the row's
+// reached in ten increments over the first schedule.ramp_cycles of its
+// segment (stage; omitted, one output interval; for the pressure at most half
+// the segment), the row's
 // pressure_difference the one applied (LoadRamp); every output.every cycles the
 // grains whose centres lie in the cavity are produced (removed from both
 // solvers, one events.csv row each), the bond breaks are logged, and a

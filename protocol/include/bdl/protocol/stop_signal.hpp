@@ -13,6 +13,8 @@
 // parent has changed, the signal ends the process at once, with status 128 +
 // the signal. A server started by hand stops after answering, whoever its
 // parent is by then.
+#include <string>
+
 namespace bdl::protocol {
 
 // Installs the handlers and records the current parent process. Call once,
@@ -21,5 +23,10 @@ void install_stop_signals();
 
 // True once SIGINT or SIGTERM has arrived (async-signal-safe to set, cheap to read).
 bool stop_requested();
+
+// The endpoint the server has bound: an ipc:// socket file is removed by the
+// early exit, which skips Server's destructor (where it is removed otherwise).
+// Call once the server is bound; other transports are ignored.
+void remove_on_early_exit(const std::string& endpoint);
 
 }  // namespace bdl::protocol
