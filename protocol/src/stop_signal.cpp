@@ -1,12 +1,13 @@
 #include "bdl/protocol/stop_signal.hpp"
 
+#include "bdl/protocol/transport.hpp"
+
 #include <sys/prctl.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <csignal>
 #include <cstring>
-#include <string_view>
 
 namespace bdl::protocol {
 
@@ -51,11 +52,9 @@ void install_stop_signals() {
 bool stop_requested() { return g_stop != 0; }
 
 void remove_on_early_exit(const std::string& endpoint) {
-  constexpr std::string_view kIpc = "ipc://";
-  // An abstract socket (ipc://@name) has no file.
-  if (endpoint.rfind(kIpc, 0) != 0 || endpoint.size() <= kIpc.size() || endpoint[kIpc.size()] == '@') return;
-  const std::string path = endpoint.substr(kIpc.size());
-  if (path.size() >= sizeof g_socket_file) return;  // longer than any socket path the kernel takes
+  const std::string path = ipc_socket_file(endpoint);
+  // Empty: no file to remove; too long: no socket path the kernel takes is.
+  if (path.empty() || path.size() >= sizeof g_socket_file) return;
   std::memcpy(g_socket_file, path.c_str(), path.size() + 1);
   std::atomic_signal_fence(std::memory_order_release);  // the path before its flag, for the handler
   g_socket_file_set = 1;

@@ -17,6 +17,12 @@ void set_error(v1::Reply& reply, v1::Error::Code code, const std::string& messag
   e->set_message(message);
 }
 
+std::string ipc_socket_file(const std::string& endpoint) {
+  constexpr std::string_view kIpc = "ipc://";
+  if (endpoint.rfind(kIpc, 0) != 0 || endpoint.size() <= kIpc.size() || endpoint[kIpc.size()] == '@') return {};
+  return endpoint.substr(kIpc.size());
+}
+
 Context::Context() : handle_(new zmq::context_t(1)) {}
 Context::~Context() { delete static_cast<zmq::context_t*>(handle_); }
 
@@ -211,10 +217,9 @@ Server::~Server() {
     impl_->socket.close();
   } catch (const zmq::error_t&) {
   }
-  constexpr std::string_view kIpc = "ipc://";
-  if (ep.rfind(kIpc, 0) == 0 && ep.size() > kIpc.size() && ep[kIpc.size()] != '@') {
+  if (const std::string file = ipc_socket_file(ep); !file.empty()) {
     std::error_code ec;
-    std::filesystem::remove(ep.substr(kIpc.size()), ec);
+    std::filesystem::remove(file, ec);
   }
 }
 

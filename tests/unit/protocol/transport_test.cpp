@@ -258,5 +258,14 @@ TEST(TransportErrors, BindingABadEndpointSaysWhich) {
   }
 }
 
+// The file a server removes when it goes (and an orphaned one on its early exit).
+TEST(IpcSocketFile, IsThePathOfAnIpcEndpointAndNothingElse) {
+  EXPECT_EQ(ipc_socket_file("ipc:///tmp/run/lbm.sock"), "/tmp/run/lbm.sock");
+  EXPECT_EQ(ipc_socket_file("ipc://@abstract"), "");
+  EXPECT_EQ(ipc_socket_file("ipc://"), "");
+  EXPECT_EQ(ipc_socket_file("tcp://127.0.0.1:5555"), "");
+  EXPECT_EQ(ipc_socket_file("inproc://x"), "");
+}
+
 }  // namespace
 }  // namespace bdl::protocol

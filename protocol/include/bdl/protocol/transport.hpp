@@ -24,6 +24,10 @@ inline constexpr std::uint32_t kProtocolVersion = 1;
 // Default ceiling on one frame; a 650 x 650 field snapshot is about 17 MB.
 inline constexpr std::int64_t kDefaultMaxMessageBytes = 256LL << 20;
 
+// The socket file an `ipc://` endpoint binds; empty for an abstract socket
+// (`ipc://@name`) and for the other transports, which leave no file.
+std::string ipc_socket_file(const std::string& endpoint);
+
 class TransportError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
