@@ -11,12 +11,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "bdl/orchestrator/child_process.hpp"
 
@@ -91,6 +93,38 @@ bool any_process_mentions(const std::string& needle) {
     if (cmd.find(needle) != std::string::npos && cmd.find("/bin/sh") == std::string::npos) return true;
   }
   return false;
+}
+
+// The processes whose parent is `parent`, from /proc/PID/stat (its fourth
+// field; the second, the name in brackets, may hold spaces).
+std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> kids;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string stat = slurp(e.path() / "stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    char state = 0;
+    int ppid = 0;
+    if (std::sscanf(stat.c_str() + close + 1, " %c %d", &state, &ppid) == 2 && ppid == parent)
+      kids.push_back(static_cast<pid_t>(std::stol(e.path().filename().string())));
+  }
+  return kids;
+}
+
+pid_t process_mentioning(const std::string& needle) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string cmd = slurp(e.path() / "cmdline");
+    if (cmd.find(needle) != std::string::npos && cmd.find("/bin/sh") == std::string::npos)
+      return static_cast<pid_t>(std::stol(e.path().filename().string()));
+  }
+  return 0;
+}
+
+// Runs on: exists and is not a zombie (which has exited, whoever reaps it).
+bool runs(pid_t pid) {
+  const std::string stat = slurp("/proc/" + std::to_string(pid) + "/stat");
+  const auto close = stat.rfind(')');
+  return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] != 'Z';
 }
 
 TEST(Orchestrator, RunsTheCiPoiseuilleCase) {
@@ -181,6 +215,44 @@ TEST(Orchestrator, TheServersOfAKilledOrchestratorDoNotOutliveIt) {
   EXPECT_TRUE(gone) << "a server still runs 3 s after its orchestrator was killed";
   // Nor do they leave their socket files (a next run removes stale ones in
   // the run folder, but not those of the short paths in /tmp).
+  EXPECT_FALSE(fs::exists(out / "dem.sock"));
+  EXPECT_FALSE(fs::exists(out / "lbm.sock"));
+}
+
+// The same with the LIGGGHTS backend, killed while the coupled run steps:
+// its dem_adapter initialises MPI (and starts Open MPI's singleton helper)
+// after installing the stop handlers, so that MPI might have taken SIGTERM
+// over; it has not, and nothing of the run is left.
+TEST(Orchestrator, TheServersOfAKilledOrchestratorDoNotOutliveItWithTheLiggghtsBackend) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "lg";
+  const fs::path so = tmp.path() / "stdout.txt", se = tmp.path() / "stderr.txt";
+  auto c = start(tmp.path(),
+                 "run " + quote((kSource / "cases/ci/sand_production_unbonded.yaml").string()) + " --out " +
+                     quote(out.string()) + " --set dem.backend=liggghts --set dem.liggghts.script=" +
+                     quote((kSource / "cases/liggghts/monolayer_2d.in").string()),
+                 so, se);
+  // The first progress line of a stage comes once the two solvers exchange.
+  for (int i = 0; i < 2400 && slurp(so).find("sand production: stage") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  ASSERT_NE(slurp(so).find("sand production: stage"), std::string::npos) << slurp(so) << slurp(se);
+  const pid_t adapter = process_mentioning((out / "dem.sock").string());
+  ASSERT_NE(adapter, 0);
+  const std::vector<pid_t> helpers = children_of(adapter);  // Open MPI's orted, if it started one
+  c.send_signal(SIGKILL);
+  const auto st = c.wait_for(std::chrono::seconds(10));
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->signal, SIGKILL) << st->describe();
+  bool gone = false;
+  for (int i = 0; i < 120 && !gone; ++i) {  // 3 s
+    gone = !any_process_mentions((out / "dem.sock").string()) && !any_process_mentions((out / "lbm.sock").string());
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+  EXPECT_TRUE(gone) << "a server still runs 3 s after its orchestrator was killed";
+  // The helper notices its parent's end by itself, a moment later.
+  const auto any_helper = [&] { return std::any_of(helpers.begin(), helpers.end(), runs); };
+  for (int i = 0; i < 120 && any_helper(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  for (const pid_t h : helpers) EXPECT_FALSE(runs(h)) << "dem_adapter's child " << h << " outlived it by 3 s";
   EXPECT_FALSE(fs::exists(out / "dem.sock"));
   EXPECT_FALSE(fs::exists(out / "lbm.sock"));
 }
