@@ -53,11 +53,11 @@ def read(run_dir):
     return {
         "run": d.name,
         "seed": int(m.group(1)),
-        "confining_kpa": s["confining_stress"] / 1e3,
-        "bond_n": bond,
-        "bond_model": s.get("bond_model") or "" if bond else "",
-        "shear_law": s.get("bond_shear_law") or "" if bond else "",
-        "peak_q_kpa": s["peak_deviatoric_stress"] / 1e3,
+        "confining_stress_pa": s["confining_stress"],
+        "bond_strength_n": bond,
+        "bond_model": (s.get("bond_model") or "") if bond else "",
+        "shear_law": (s.get("bond_shear_law") or "") if bond else "",
+        "peak_deviatoric_stress_pa": s["peak_deviatoric_stress"],
         "final_volumetric_strain": rows[-1][1],
         "large_strain_volumetric_strain": sum(late) / len(late),
         "bonds_broken": (s.get("bonds_broken_tensile") or 0) + (s.get("bonds_broken_shear") or 0),
@@ -77,37 +77,38 @@ def main(argv):
         raise SystemExit(__doc__)
     png, out_csv, dirs = argv[1], argv[2], argv[3:]
     runs = [read(d) for d in dirs]
-    unbonded = {(r["confining_kpa"], r["seed"]): r for r in runs if r["bond_n"] == 0}
+    unbonded = {(r["confining_stress_pa"], r["seed"]): r for r in runs if r["bond_strength_n"] == 0}
     groups = {}
     for r in runs:
-        if r["bond_n"] == 0:
+        if r["bond_strength_n"] == 0:
             continue
-        u = unbonded.get((r["confining_kpa"], r["seed"]))
+        u = unbonded.get((r["confining_stress_pa"], r["seed"]))
         if u is None:
-            print(f"biaxial_seeds: no unbonded run for seed {r['seed']} at {r['confining_kpa']:g} kPa; {r['run']} left out")
+            print(f"biaxial_seeds: no unbonded run for seed {r['seed']} at {r['confining_stress_pa'] / 1e3:g} kPa; "
+                  f"{r['run']} left out")
             continue
-        key = (r["confining_kpa"], r["bond_n"], r["bond_model"], r["shear_law"])
+        key = (r["confining_stress_pa"], r["bond_strength_n"], r["bond_model"], r["shear_law"])
         groups.setdefault(key, []).append(
             (r["seed"],
              100 * (u["final_volumetric_strain"] - r["final_volumetric_strain"]),
              100 * (u["large_strain_volumetric_strain"] - r["large_strain_volumetric_strain"]),
-             r["peak_q_kpa"] > u["peak_q_kpa"]))
+             r["peak_deviatoric_stress_pa"] > u["peak_deviatoric_stress_pa"]))
     if not groups:
         raise SystemExit("biaxial_seeds: no bonded run with its unbonded partner")
 
     with open(out_csv, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(runs[0].keys()))
         w.writeheader()
-        for r in sorted(runs, key=lambda r: (r["confining_kpa"], r["bond_n"], r["shear_law"], r["seed"])):
+        for r in sorted(runs, key=lambda r: (r["confining_stress_pa"], r["bond_strength_n"], r["shear_law"], r["seed"])):
             w.writerow(r)
 
     keys = sorted(groups)
     labels = []
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.8), sharey=True)
     for i, key in enumerate(keys):
-        kpa, bond, model, law = key
+        pa, bond, model, law = key
         pairs = groups[key]
-        label = f"{bond:g} N {model}\n{'' if law in ('', 'constant') else law.replace('_', '-') + ' '}{kpa:g} kPa"
+        label = f"{bond:g} N {model}\n{'' if law in ('', 'constant') else law.replace('_', '-') + ' '}{pa / 1e3:g} kPa"
         labels.append(label)
         for ax, col, what in ((axes[0], 1, "last row"), (axes[1], 2, f"mean over axial strain >= {LARGE_STRAIN:.0%}")):
             xs = [p[col] for p in pairs]

@@ -7,7 +7,8 @@ target_compile_definitions(orchestrator_integration_tests PRIVATE
   BDL_ORCHESTRATOR_EXE="$<TARGET_FILE:orchestrator>"
   BDL_LBM_SERVER_EXE="$<TARGET_FILE:lbm_server>"
   BDL_DEM_ADAPTER_EXE="$<TARGET_FILE:dem_adapter>"
-  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BDL_HAVE_LIGGGHTS=$<BOOL:${LIGGGHTS_FOUND}>)
 add_dependencies(orchestrator_integration_tests orchestrator lbm_server dem_adapter)
 gtest_discover_tests(orchestrator_integration_tests TEST_PREFIX "integration.orchestrator." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 120 LABELS integration)

@@ -87,30 +87,8 @@ void interrupt_when(const fs::path& cwd, const std::string& args, const std::str
 
 std::string ci_case() { return quote((kSource / "cases/ci/poiseuille.yaml").string()); }
 
-bool any_process_mentions(const std::string& needle) {
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string cmd = slurp(e.path() / "cmdline");
-    if (cmd.find(needle) != std::string::npos && cmd.find("/bin/sh") == std::string::npos) return true;
-  }
-  return false;
-}
-
-// The processes whose parent is `parent`, from /proc/PID/stat (its fourth
-// field; the second, the name in brackets, may hold spaces).
-std::vector<pid_t> children_of(pid_t parent) {
-  std::vector<pid_t> kids;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string stat = slurp(e.path() / "stat");
-    const auto close = stat.rfind(')');
-    if (close == std::string::npos) continue;
-    char state = 0;
-    int ppid = 0;
-    if (std::sscanf(stat.c_str() + close + 1, " %c %d", &state, &ppid) == 2 && ppid == parent)
-      kids.push_back(static_cast<pid_t>(std::stol(e.path().filename().string())));
-  }
-  return kids;
-}
-
+// A process whose command line holds `needle` (not the shell that started
+// it), or 0. A zombie's command line is empty: it has exited.
 pid_t process_mentioning(const std::string& needle) {
   for (const auto& e : fs::directory_iterator("/proc")) {
     const std::string cmd = slurp(e.path() / "cmdline");
@@ -120,11 +98,52 @@ pid_t process_mentioning(const std::string& needle) {
   return 0;
 }
 
-// Runs on: exists and is not a zombie (which has exited, whoever reaps it).
-bool runs(pid_t pid) {
-  const std::string stat = slurp("/proc/" + std::to_string(pid) + "/stat");
+bool any_process_mentions(const std::string& needle) { return process_mentioning(needle) != 0; }
+
+// State and parent of a process from /proc/PID/stat (after the name in
+// brackets, which may hold spaces); state 0 if there is no such process.
+struct ProcStat {
+  char state = 0;
+  int ppid = 0;
+};
+ProcStat proc_stat(const fs::path& proc_dir) {
+  const std::string stat = slurp(proc_dir / "stat");
+  ProcStat ps;
   const auto close = stat.rfind(')');
-  return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] != 'Z';
+  if (close == std::string::npos || std::sscanf(stat.c_str() + close + 1, " %c %d", &ps.state, &ps.ppid) != 2)
+    return {};
+  return ps;
+}
+
+std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> kids;
+  for (const auto& e : fs::directory_iterator("/proc"))
+    if (proc_stat(e.path()).ppid == parent) kids.push_back(static_cast<pid_t>(std::stol(e.path().filename().string())));
+  return kids;
+}
+
+// Exists and is not a zombie (which has exited, whoever reaps it).
+bool runs(pid_t pid) {
+  const char state = proc_stat("/proc/" + std::to_string(pid)).state;
+  return state != 0 && state != 'Z';
+}
+
+// Kills the orchestrator outright (SIGKILL: nothing of its own runs) and
+// expects both servers of the run folder `out` gone within 3 s, with their
+// ipc:// socket files (a next run removes stale ones in the run folder, but
+// not those of the short paths in /tmp).
+void kill_and_expect_no_server_left(ChildProcess& orchestrator, const fs::path& out) {
+  orchestrator.send_signal(SIGKILL);
+  const auto st = orchestrator.wait_for(std::chrono::seconds(10));
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(st->signal, SIGKILL) << st->describe();
+  const auto left = [&] {
+    return any_process_mentions((out / "dem.sock").string()) || any_process_mentions((out / "lbm.sock").string());
+  };
+  for (int i = 0; i < 120 && left(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  EXPECT_FALSE(left()) << "a server still runs 3 s after its orchestrator was killed";
+  EXPECT_FALSE(fs::exists(out / "dem.sock"));
+  EXPECT_FALSE(fs::exists(out / "lbm.sock"));
 }
 
 TEST(Orchestrator, RunsTheCiPoiseuilleCase) {
@@ -203,20 +222,7 @@ TEST(Orchestrator, TheServersOfAKilledOrchestratorDoNotOutliveIt) {
   ASSERT_NE(slurp(so).find("preparing a ring"), std::string::npos) << slurp(so) << slurp(se);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // well into the preparation
   ASSERT_TRUE(any_process_mentions((out / "dem.sock").string()));
-  c.send_signal(SIGKILL);
-  const auto st = c.wait_for(std::chrono::seconds(10));
-  ASSERT_TRUE(st.has_value());
-  EXPECT_EQ(st->signal, SIGKILL) << st->describe();
-  bool gone = false;
-  for (int i = 0; i < 120 && !gone; ++i) {  // 3 s, against a preparation of 25 s
-    gone = !any_process_mentions((out / "dem.sock").string()) && !any_process_mentions((out / "lbm.sock").string());
-    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  }
-  EXPECT_TRUE(gone) << "a server still runs 3 s after its orchestrator was killed";
-  // Nor do they leave their socket files (a next run removes stale ones in
-  // the run folder, but not those of the short paths in /tmp).
-  EXPECT_FALSE(fs::exists(out / "dem.sock"));
-  EXPECT_FALSE(fs::exists(out / "lbm.sock"));
+  kill_and_expect_no_server_left(c, out);  // 3 s, against a preparation of 25 s
 }
 
 // The same with the LIGGGHTS backend, killed while the coupled run steps:
@@ -224,6 +230,7 @@ TEST(Orchestrator, TheServersOfAKilledOrchestratorDoNotOutliveIt) {
 // after installing the stop handlers, so that MPI might have taken SIGTERM
 // over; it has not, and nothing of the run is left.
 TEST(Orchestrator, TheServersOfAKilledOrchestratorDoNotOutliveItWithTheLiggghtsBackend) {
+  if (!BDL_HAVE_LIGGGHTS) GTEST_SKIP() << "built without libliggghts-dev";
   TempDir tmp;
   const fs::path out = tmp.path() / "lg";
   const fs::path so = tmp.path() / "stdout.txt", se = tmp.path() / "stderr.txt";
@@ -239,22 +246,11 @@ TEST(Orchestrator, TheServersOfAKilledOrchestratorDoNotOutliveItWithTheLiggghtsB
   const pid_t adapter = process_mentioning((out / "dem.sock").string());
   ASSERT_NE(adapter, 0);
   const std::vector<pid_t> helpers = children_of(adapter);  // Open MPI's orted, if it started one
-  c.send_signal(SIGKILL);
-  const auto st = c.wait_for(std::chrono::seconds(10));
-  ASSERT_TRUE(st.has_value());
-  EXPECT_EQ(st->signal, SIGKILL) << st->describe();
-  bool gone = false;
-  for (int i = 0; i < 120 && !gone; ++i) {  // 3 s
-    gone = !any_process_mentions((out / "dem.sock").string()) && !any_process_mentions((out / "lbm.sock").string());
-    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  }
-  EXPECT_TRUE(gone) << "a server still runs 3 s after its orchestrator was killed";
+  kill_and_expect_no_server_left(c, out);
   // The helper notices its parent's end by itself, a moment later.
   const auto any_helper = [&] { return std::any_of(helpers.begin(), helpers.end(), runs); };
   for (int i = 0; i < 120 && any_helper(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
   for (const pid_t h : helpers) EXPECT_FALSE(runs(h)) << "dem_adapter's child " << h << " outlived it by 3 s";
-  EXPECT_FALSE(fs::exists(out / "dem.sock"));
-  EXPECT_FALSE(fs::exists(out / "lbm.sock"));
 }
 
 // A flow the lattice cannot carry (Mach above 0.3) ends a sand production
