@@ -109,13 +109,14 @@ def main(argv):
         pa, bond, model, law = key
         pairs = groups[key]
         label = f"{bond:g} N {model}\n{'' if law in ('', 'constant') else law.replace('_', '-') + ' '}{pa / 1e3:g} kPa"
-        labels.append(label)
+        labels.append(f"{label}\n{len(pairs)} seeds")
         for ax, col, what in ((axes[0], 1, "last row"), (axes[1], 2, f"mean over axial strain >= {LARGE_STRAIN:.0%}")):
             xs = [p[col] for p in pairs]
             n, mean, sd, se, t = stats(xs)
             jitter = [(k % 7 - 3) * 0.03 for k in range(n)]
             ax.plot([i + j for j in jitter], xs, "o", ms=4, alpha=0.6, color=f"C{i}")
-            ax.errorbar([i + 0.3], [mean], yerr=[2 * se], fmt="D", color="k", capsize=4)
+            # One seed has no spread: its mean is drawn without an error bar.
+            ax.errorbar([i + 0.3], [mean], yerr=[2 * se] if n > 1 else None, fmt="D", color="k", capsize=4)
             ax.set_title(f"volumetric strain, {what}")
             print(f"{label.replace(chr(10), ', ')}, {what}: n {n}, mean {mean:+.3f} %, sd {sd:.3f} %, "
                   f"se {se:.3f} %, t {t:+.2f}, bonded more dilated in {sum(x > 0 for x in xs)} of {n}")
