@@ -117,6 +117,7 @@ std::string write_sweep_table(const std::vector<SweepItem>& items) {
     }
     f << "\n";
   }
+  f.flush();  // a full disk shows at the flush, not at the last <<
   if (!f) throw std::runtime_error("cannot write " + out.string());
   return out.string();
 }
@@ -347,14 +348,17 @@ int sweep_command(const SweepOptions& o) {
     }
     if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  bool table_written = true;
   try {
     spdlog::info("combined table: {}", write_sweep_table(items));
   } catch (const std::exception& e) {
     error_line(std::string("sweep table: ") + e.what());
+    table_written = false;
   }
   if (failed) {
     return error_line(std::to_string(failed) + " of " + std::to_string(total) + " cases failed");
   }
+  if (!table_written) return 1;  // its one line is printed above
   if (skipped) {
     spdlog::info("all {} cases ok ({} run now, {} done before)", total, total - skipped, skipped);
   } else {

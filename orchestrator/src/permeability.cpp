@@ -170,6 +170,16 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
                  {"step", "time", "superficial_velocity", "permeability", "fluid_mass", "max_mach"});
   CsvWriter timeseries(folder.path("timeseries.csv"), timeseries_columns());
   CsvWriter events(folder.path("events.csv"), events_columns());
+  // The grains do not move: one particle snapshot. The flow every
+  // output.snapshot_every LBM steps (at the first check past each) and at
+  // the steady state.
+  ParticleSnapshots particle_snaps(folder, c.output.snapshot_every);
+  FluidSnapshots fluid_snaps(folder, c.output.snapshot_every);
+  if (particle_snaps.enabled()) {
+    v1::DemState outlines;
+    dem.state(outlines, /*outlines=*/true);
+    particle_snaps.write(outlines);
+  }
   Progress progress(options.terminal, options.log_interval_s);
   v1::FieldReply field;
   double q = 0, q_prev = 0, change = 1, max_mach = 0, lattice_porosity = 0;
@@ -197,6 +207,7 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
         .set("max_mach", st.max_mach())
         .set("fluid_mass", st.fluid_mass_kg());
     timeseries.row(row.values());
+    if (fluid_snaps.due(st.lbm_step())) fluid_snaps.write(field, st.lbm_step());
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     progress.update(fmt::format("permeability: step {}, q = {:.5e} m/s, K = {:.5e} m2, change {:.2e}, {:.0f} steps/s",
                                 steps, q, perm, change,
@@ -205,6 +216,7 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
     change = q_prev != 0 && q != 0 ? std::fabs(q - q_prev) / std::fabs(q) : 1.0;
     if (change <= options.tolerance) {
       steady = true;
+      if (fluid_snaps.enabled() && !fluid_snaps.written_at(st.lbm_step())) fluid_snaps.write(field, st.lbm_step());
       break;
     }
     q_prev = q;

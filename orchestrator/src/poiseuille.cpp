@@ -149,12 +149,6 @@ std::string fixed(double v, int digits) {
   return buf;
 }
 
-std::string snapshot_name(std::uint64_t step) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "fluid_%09llu.vti", static_cast<unsigned long long>(step));
-  return buf;
-}
-
 }  // namespace
 
 void run_poiseuille(const Case& c, LbmLink& lbm, const RunFolder& folder, json& summary,
@@ -197,7 +191,7 @@ void run_poiseuille(const Case& c, LbmLink& lbm, const RunFolder& folder, json& 
   v1::FieldReply field;
   std::uint64_t last_snapshot = std::numeric_limits<std::uint64_t>::max();
   auto snapshot = [&](const v1::FieldReply& f) {
-    const std::string name = snapshot_name(f.step());
+    const std::string name = fluid_snapshot_name(f.step());
     write_fluid_vti(folder.path("vtk/" + name), f);
     pvd.add(f.time_s(), name);
     last_snapshot = f.step();

@@ -17,6 +17,28 @@ namespace bdl::orchestrator {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// Called right after a failed write or flush, when errno names the cause
+// (ENOSPC, EIO); callers clear errno before writing.
+std::runtime_error write_error(const std::string& path) {
+  const int err = errno;
+  return std::runtime_error("cannot write " + path + (err != 0 ? std::string(": ") + std::strerror(err) : ""));
+}
+
+// A file written in one go, checked once its last byte has left the buffer:
+// a failure that only shows at the final flush is not lost.
+void write_whole(const std::string& path, const std::string& text) {
+  errno = 0;
+  std::ofstream f(path, std::ios::trunc);
+  if (!f) throw write_error(path);
+  f << text;
+  f.flush();
+  if (!f) throw write_error(path);
+}
+
+}  // namespace
+
 const std::vector<std::string>& timeseries_columns() {
   static const std::vector<std::string> c{
       "cycle",      "time",       "confining_stress",     "pressure_difference", "produced",
@@ -175,12 +197,16 @@ std::uint64_t CsvWriter::bytes() {
 }
 
 void CsvWriter::row_text(const std::vector<std::string>& cells) {
+  errno = 0;
   for (std::size_t i = 0; i < cells.size(); ++i) {
     if (i) out_ << ',';
     out_ << cells[i];
   }
   out_ << '\n';
   out_.flush();
+  // A full disk or a vanished mount must end the run: a row lost here would
+  // otherwise leave exit status 0 on a short file.
+  if (!out_) throw write_error(path_);
 }
 
 void CsvWriter::row(const std::vector<std::optional<double>>& values) {
@@ -253,10 +279,7 @@ void write_fluid_vti(const std::string& path, const bdl::v1::FieldReply& f) {
   write_array(out, "velocity", 3, f.ux_m_s(), &f.uy_m_s());
   if (f.solid_fraction_size() > 0) write_array(out, "solid_fraction", 1, f.solid_fraction());
   out << "      </PointData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n";
-  std::ofstream file(path, std::ios::trunc);
-  if (!file) throw std::runtime_error("cannot write " + path);
-  file << out.str();
-  if (!file) throw std::runtime_error("cannot write " + path);
+  write_whole(path, out.str());
 }
 
 void write_particles_vtp(const std::string& path, const bdl::v1::DemState& st) {
@@ -301,10 +324,7 @@ void write_particles_vtp(const std::string& path, const bdl::v1::DemState& st) {
   write_array(out, "angular_velocity", 1, st.omega());
   write_array(out, "broken_bond_fraction", 1, st.broken_bond_fraction());
   out << "      </CellData>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
-  std::ofstream file(path, std::ios::trunc);
-  if (!file) throw std::runtime_error("cannot write " + path);
-  file << out.str();
-  if (!file) throw std::runtime_error("cannot write " + path);
+  write_whole(path, out.str());
 }
 
 ParticleSnapshots::ParticleSnapshots(const RunFolder& folder, std::int64_t every)
@@ -322,6 +342,30 @@ void ParticleSnapshots::write(const bdl::v1::DemState& state) {
   write_particles_vtp((fs::path(dir_) / name).string(), state);
   pvd_->add(state.time_s(), name);
   next_ = state.cycle() + every_;
+  last_ = state.cycle();
+}
+
+std::string fluid_snapshot_name(std::uint64_t cycle) {
+  char name[48];
+  std::snprintf(name, sizeof name, "fluid_%010llu.vti", static_cast<unsigned long long>(cycle));
+  return name;
+}
+
+FluidSnapshots::FluidSnapshots(const RunFolder& folder, std::int64_t every)
+    : dir_(folder.path("vtk")), every_(static_cast<std::uint64_t>(std::max<std::int64_t>(0, every))) {
+  if (every_ > 0) {
+    fs::create_directories(dir_);
+    pvd_ = std::make_unique<PvdCollection>((fs::path(dir_) / "fluid.pvd").string());
+  }
+}
+
+void FluidSnapshots::write(const bdl::v1::FieldReply& field, std::uint64_t cycle) {
+  if (!pvd_) return;
+  const std::string name = fluid_snapshot_name(cycle);
+  write_fluid_vti((fs::path(dir_) / name).string(), field);
+  pvd_->add(field.time_s(), name);
+  next_ = cycle + every_;
+  last_ = cycle;
 }
 
 void PvdCollection::add(double time_s, const std::string& relative_file) {
@@ -332,9 +376,7 @@ void PvdCollection::add(double time_s, const std::string& relative_file) {
     out << "    <DataSet timestep=\"" << format_number(t) << "\" part=\"0\" file=\"" << file << "\"/>\n";
   }
   out << "  </Collection>\n</VTKFile>\n";
-  std::ofstream f(path_, std::ios::trunc);
-  if (!f) throw std::runtime_error("cannot write " + path_);
-  f << out.str();
+  write_whole(path_, out.str());
 }
 
 }  // namespace bdl::orchestrator

@@ -123,12 +123,6 @@ json read_checkpoint(const std::string& dir) {
   return j;
 }
 
-std::string snapshot_name(std::uint64_t cycle) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "fluid_%010llu.vti", static_cast<unsigned long long>(cycle));
-  return buf;
-}
-
 }  // namespace
 
 std::uint64_t LoadRamp::max_chunk() const {
@@ -680,7 +674,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           row_mach = 0;
           if (snapshot_every > 0 && (status.cycle() >= next_snapshot || !failure.empty())) {
             lbm.field(field);
-            const std::string name = snapshot_name(status.cycle());
+            const std::string name = fluid_snapshot_name(status.cycle());
             write_fluid_vti(folder.path("vtk/" + name), field);
             pvd.add(status.time_s(), name);
             next_snapshot = status.cycle() + snapshot_every;

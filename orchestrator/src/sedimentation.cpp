@@ -23,14 +23,16 @@ SettlingResult settling_of(const std::vector<TrajectorySample>& samples) {
   if (samples.empty()) throw std::invalid_argument("settling_of: no trajectory samples");
   SettlingResult r;
   for (std::size_t k = 0; k < samples.size(); ++k) {
-    const double v = std::fabs(samples[k].vy);
+    // The speed, not |vy|: DESIGN.md asks for the magnitude, and gravity may
+    // be given at an angle.
+    const double v = std::hypot(samples[k].vx, samples[k].vy);
     if (v > r.terminal_velocity) {
       r.terminal_velocity = v;
       r.index = k;
     }
   }
   for (const auto& s : samples) {
-    if (std::fabs(s.vy) >= 0.99 * r.terminal_velocity) {
+    if (std::hypot(s.vx, s.vy) >= 0.99 * r.terminal_velocity) {
       r.time_to_terminal = s.time;
       break;
     }
@@ -114,6 +116,23 @@ void run_sedimentation(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolde
   CsvWriter timeseries(folder.path("timeseries.csv"), timeseries_columns());
   CsvWriter events(folder.path("events.csv"), events_columns());
 
+  // The grain and the flow around it, at cycle 0, every output.snapshot_every
+  // cycles (at the first row past each) and at the end.
+  ParticleSnapshots particle_snaps(folder, c.output.snapshot_every);
+  FluidSnapshots fluid_snaps(folder, c.output.snapshot_every);
+  v1::DemState outlines;
+  v1::FieldReply field;
+  const auto snapshot = [&](std::uint64_t cycle, bool last) {
+    if (particle_snaps.due(cycle) || (last && particle_snaps.enabled() && !particle_snaps.written_at(cycle))) {
+      dem.state(outlines, /*outlines=*/true);
+      particle_snaps.write(outlines);
+    }
+    if (fluid_snaps.due(cycle) || (last && fluid_snaps.enabled() && !fluid_snaps.written_at(cycle))) {
+      lbm.field(field);
+      fluid_snaps.write(field, cycle);
+    }
+  };
+
   std::vector<TrajectorySample> samples;
   v1::DemState state;
   dem.state(state);
@@ -132,6 +151,7 @@ void run_sedimentation(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolde
     timeseries.row(row.values());
   };
   record(state, nullptr);
+  snapshot(state.cycle(), false);
 
   Progress progress(options.terminal, options.log_interval_s);
   const auto t0 = std::chrono::steady_clock::now();
@@ -144,6 +164,7 @@ void run_sedimentation(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolde
     max_mach = std::max(max_mach, st.max_mach());
     dem.state(state);
     record(state, &st);
+    snapshot(state.cycle(), done == exchanges_total);
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double rate = static_cast<double>(done) / std::max(elapsed, 1e-9);
     progress.update(fmt::format("sedimentation: t = {:.4f} of {:.4g} s, y = {:.3f} mm, vy = {:.4f} m/s, "

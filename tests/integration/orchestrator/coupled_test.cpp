@@ -1,6 +1,8 @@
 // Coupled runs with the real orchestrator, lbm_server and dem_adapter as
 // three processes: the same run over ipc:// (children) and tcp://127.0.0.1
-// (servers started apart, wildcard ports read back) gives identical digits;
+// (servers started apart, wildcard ports read back) gives identical digits,
+// its VTK snapshots included; a permeability run leaves its grains and its
+// steady flow in vtk/, the flow's mean velocity the one summary.json reports;
 // a peer killed mid-run is named within the timeout, the rows written so far
 // are kept and no process is left; a wrong endpoint and a foreign protocol
 // version each give one line. The physics is the validation suite's
@@ -18,6 +20,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <nlohmann/json.hpp>
@@ -86,10 +89,36 @@ std::size_t rows(const fs::path& csv) {
   return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
 }
 
-TEST(Coupled, IpcAndTcpGiveIdenticalTrajectories) {
+// The entries of a .pvd collection: the files it lists, in order.
+std::vector<std::string> pvd_files(const fs::path& pvd) {
+  std::vector<std::string> out;
+  const std::string t = slurp(pvd);
+  for (std::size_t at = t.find("file=\""); at != std::string::npos; at = t.find("file=\"", at)) {
+    at += 6;
+    out.push_back(t.substr(at, t.find('"', at) - at));
+  }
+  return out;
+}
+
+// The numbers of one DataArray of an ASCII VTK file.
+std::vector<double> vtk_array(const fs::path& file, const std::string& name) {
+  const std::string t = slurp(file);
+  const std::size_t tag = t.find("Name=\"" + name + "\"");
+  if (tag == std::string::npos) return {};
+  const std::size_t from = t.find('>', tag) + 1;
+  std::istringstream in(t.substr(from, t.find('<', from) - from));
+  std::vector<double> out;
+  for (double v; in >> v;) out.push_back(v);
+  return out;
+}
+
+TEST(Coupled, IpcAndTcpGiveIdenticalTrajectoriesAndSnapshots) {
   TempDir tmp;
   const fs::path a = tmp.path() / "ipc", b = tmp.path() / "tcp";
-  auto ipc = start_orchestrator(tmp.path(), "run " + coarse_case(0.02) + " --out " + quote(a.string()));
+  // Snapshots at cycle 0, every 40 cycles and at the end (DESIGN.md §6: every
+  // run folder has its vtk/, the grain as a polygon and the fluid as image data).
+  const std::string snapshots = " --set output.snapshot_every=40";
+  auto ipc = start_orchestrator(tmp.path(), "run " + coarse_case(0.02) + snapshots + " --out " + quote(a.string()));
   const auto sa = ipc.wait_for(120s);
   ASSERT_TRUE(sa && sa->success()) << slurp(tmp.path() / "stderr.txt");
 
@@ -97,17 +126,66 @@ TEST(Coupled, IpcAndTcpGiveIdenticalTrajectories) {
   auto dem = spawn_tcp_server(kDemAdapter, {"--backend", "native"}, (tmp.path() / "dem_tcp.log").string());
   ASSERT_FALSE(lbm.endpoint.empty()) << slurp(tmp.path() / "lbm_tcp.log");
   ASSERT_FALSE(dem.endpoint.empty()) << slurp(tmp.path() / "dem_tcp.log");
-  auto tcp = start_orchestrator(tmp.path(), "run " + coarse_case(0.02) + " --out " + quote(b.string()) + " --lbm " +
-                                                 lbm.endpoint + " --dem " + dem.endpoint);
+  auto tcp = start_orchestrator(tmp.path(), "run " + coarse_case(0.02) + snapshots + " --out " + quote(b.string()) +
+                                                 " --lbm " + lbm.endpoint + " --dem " + dem.endpoint);
   const auto sb = tcp.wait_for(120s);
   ASSERT_TRUE(sb && sb->success()) << slurp(tmp.path() / "stderr.txt");
   EXPECT_GT(rows(a / "trajectory.csv"), 10u);
   EXPECT_EQ(slurp(a / "trajectory.csv"), slurp(b / "trajectory.csv"));
   EXPECT_EQ(summary(a)["terminal_velocity"], summary(b)["terminal_velocity"]);
+  const auto fluid = pvd_files(a / "vtk/fluid.pvd"), grains = pvd_files(a / "vtk/particles.pvd");
+  ASSERT_GE(fluid.size(), 3u) << "cycle 0, at least one in between, the end";
+  EXPECT_EQ(fluid.front(), "fluid_0000000000.vti");
+  EXPECT_EQ(grains.front(), "particles_0000000000.vtp");
+  const std::string last_row = [&] {
+    std::istringstream csv(slurp(a / "timeseries.csv"));
+    std::string line, last;
+    while (std::getline(csv, line)) last = line;
+    return last;
+  }();
+  const std::string end_cycle = last_row.substr(0, last_row.find(','));
+  EXPECT_EQ(fluid.back(), "fluid_" + std::string(10 - end_cycle.size(), '0') + end_cycle + ".vti") << last_row;
+  EXPECT_EQ(grains.size(), fluid.size());
+  EXPECT_EQ(vtk_array(a / "vtk" / grains.back(), "id").size(), 1u);
+  // The grain covers a disc's worth of cells: pi d^2 / 4 over h^2 = 122.7.
+  double covered = 0;
+  for (double g : vtk_array(a / "vtk" / fluid.back(), "solid_fraction")) covered += g;
+  EXPECT_NEAR(covered, std::numbers::pi * 2.5e-3 * 2.5e-3 / 4 / (2e-4 * 2e-4), 1e-3);
+  for (const auto& f : fluid) EXPECT_EQ(slurp(a / "vtk" / f), slurp(b / "vtk" / f)) << f;
+  for (const auto& f : grains) EXPECT_EQ(slurp(a / "vtk" / f), slurp(b / "vtk" / f)) << f;
   // Both external servers were told to shut down and ended by themselves.
   const auto el = lbm.process.wait_for(10s), ed = dem.process.wait_for(10s);
   ASSERT_TRUE(el && ed);
   EXPECT_TRUE(el->success() && ed->success());
+}
+
+// The suite's permeability case: the fixed grains once, the flow at the
+// steady state whose superficial velocity summary.json reports.
+TEST(Coupled, APermeabilityRunWritesItsGrainsAndItsSteadyFlow) {
+  TempDir tmp;
+  const fs::path out = tmp.path() / "perm";
+  auto orch = start_orchestrator(tmp.path(), "run " + quote((kSource / "cases/ci/permeability.yaml").string()) +
+                                                 " --out " + quote(out.string()));
+  const auto st = orch.wait_for(300s);
+  ASSERT_TRUE(st && st->success()) << slurp(tmp.path() / "stderr.txt");
+  const auto s = summary(out);
+  const auto grains = pvd_files(out / "vtk/particles.pvd"), fluid = pvd_files(out / "vtk/fluid.pvd");
+  ASSERT_EQ(grains.size(), 1u);
+  ASSERT_FALSE(fluid.empty());
+  const std::string steps = std::to_string(s["steps"].get<long>());
+  EXPECT_EQ(fluid.back(), "fluid_" + std::string(10 - steps.size(), '0') + steps + ".vti");
+  const auto ux = vtk_array(out / "vtk" / fluid.back(), "velocity");  // x, y, z per node
+  const auto solid = vtk_array(out / "vtk" / fluid.back(), "solid_fraction");
+  ASSERT_EQ(ux.size(), 3 * solid.size());
+  ASSERT_FALSE(solid.empty());
+  double q = 0, covered = 0;
+  for (std::size_t k = 0; k < solid.size(); ++k) {
+    q += ux[3 * k];
+    covered += solid[k];
+  }
+  q /= static_cast<double>(solid.size());
+  EXPECT_NEAR(q / s["superficial_velocity_m_s"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(1 - covered / static_cast<double>(solid.size()), s["lattice_porosity"].get<double>(), 1e-9);
 }
 
 // Kills `victim` (its socket names it) once the run has written rows, then

@@ -3,10 +3,13 @@
 // corners; a disc drawn as a 24-gon, area 12 r^2 sin(pi / 12)), one cell per
 // grain with its id, and a state without outlines is refused. A CSV file
 // continued after a checkpoint: cut back to its size then, appended to, its
-// size counted right before its first new row.
+// size counted right before its first new row. A write that fails (a full
+// disk) is an error with its cause.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <functional>
 #include <numbers>
 #include <regex>
 #include <sstream>
@@ -29,8 +32,8 @@ std::vector<double> numbers_in(const std::string& text, const std::string& array
   return out;
 }
 
-TEST(Recording, ParticleSnapshotsHaveTheGrainsAreas) {
-  test::TempDir tmp("bdl-vtp");
+// Grain 4: the unit square; grain 9: a disc of radius 0.5.
+v1::DemState square_and_disc() {
   v1::DemState s;
   s.add_id(4);
   s.add_id(9);
@@ -45,7 +48,6 @@ TEST(Recording, ParticleSnapshotsHaveTheGrainsAreas) {
   s.add_y(0.5);
   s.add_x(3.0);
   s.add_y(1.0);
-  // Grain 4: the unit square; grain 9: a disc of radius 0.5.
   for (auto [x, y] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
     s.add_outline_x(x);
     s.add_outline_y(y);
@@ -55,6 +57,12 @@ TEST(Recording, ParticleSnapshotsHaveTheGrainsAreas) {
   s.add_outline_offset(4);
   s.add_radius(0.0);
   s.add_radius(0.5);
+  return s;
+}
+
+TEST(Recording, ParticleSnapshotsHaveTheGrainsAreas) {
+  test::TempDir tmp("bdl-vtp");
+  v1::DemState s = square_and_disc();
   const std::string path = (tmp.path() / "p.vtp").string();
   write_particles_vtp(path, s);
   const std::string text = test::slurp(path);
@@ -106,6 +114,27 @@ TEST(Recording, ACsvFileContinuedFromACheckpointIsCutBackAndAppendedTo) {
   EXPECT_EQ(test::slurp(path), "cycle,produced\n1,0\n2,4\n");
   EXPECT_THROW(CsvWriter::continuing(path, columns, 1000), std::runtime_error);  // longer than the file
   EXPECT_THROW(CsvWriter::continuing(path, {"cycle", "time"}, at_checkpoint), std::runtime_error);
+}
+
+// DESIGN.md §5: exit status 0 only when every output is written. /dev/full
+// takes the open and fails every write with ENOSPC, as a full disk does; a
+// small file fails only at its last flush, which is what must not be missed.
+TEST(Recording, AWriteToAFullDiskIsAnErrorNotALostFile) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  const auto fails_with_its_cause = [](const std::function<void()>& write) {
+    try {
+      write();
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("cannot write /dev/full: No space left on device"), std::string::npos)
+          << e.what();
+      return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(fails_with_its_cause([] { CsvWriter w("/dev/full", {"cycle", "produced"}); })) << "the header row";
+  EXPECT_TRUE(fails_with_its_cause([] { write_particles_vtp("/dev/full", square_and_disc()); })) << "a snapshot";
+  EXPECT_TRUE(fails_with_its_cause([] { PvdCollection("/dev/full").add(0.5, "particles_0000000001.vtp"); }))
+      << "a collection";
 }
 
 }  // namespace

@@ -35,6 +35,20 @@ TEST(Sedimentation, TerminalVelocityIsTheLargestSettlingSpeed) {
   EXPECT_THROW(settling_of({}), std::invalid_argument);
 }
 
+TEST(Sedimentation, TerminalVelocityIsTheSpeedUnderObliqueGravity) {
+  // Gravity at 3:4 to the axes: vx = 0.6 v, vy = -0.8 v, speed v.
+  std::vector<TrajectorySample> s;
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 0.01 * k, v = 0.05 * (1 - std::exp(-t / 0.08));
+    s.push_back({t, 0.01 + 0.6 * v * t, 0.04 - 0.8 * v * t, 0.6 * v, -0.8 * v, 0});
+  }
+  const auto r = settling_of(s);
+  EXPECT_NEAR(r.terminal_velocity, 0.05 * (1 - std::exp(-1.0 / 0.08)), 1e-15);
+  EXPECT_EQ(r.index, 100u);
+  // 99 % of 0.05 (1 - exp(-12.5)) is first reached where 1 - exp(-t / 0.08) >= 0.99 (1 - exp(-12.5)).
+  EXPECT_NEAR(r.time_to_terminal, std::ceil(-0.08 * std::log(1 - 0.99 * (1 - std::exp(-12.5))) / 0.01) * 0.01, 1e-12);
+}
+
 Case glowinski() {
   return parse_case(
       "name: s\nkind: sedimentation\ndem: {density: 1250, particles: {shape: {circle: true}, diameter: {min: 2.5e-3, "

@@ -128,13 +128,39 @@ class PvdCollection {
   std::vector<std::pair<double, std::string>> entries_;
 };
 
+// vtk/fluid_<cycle, ten digits>.vti: the name every kind gives a fluid
+// snapshot, so that tools find them all with one pattern.
+std::string fluid_snapshot_name(std::uint64_t cycle);
+
+// Fluid snapshots every `every` cycles (0 = none): vtk/fluid_<cycle>.vti,
+// listed in vtk/fluid.pvd. `cycle` is the DEM cycle, or the LBM step in a
+// kind whose grains do not move (permeability). The caller asks lbm_server
+// for the field when due() says so, and for the last state of a run when
+// written_at() says it is not there yet.
+class FluidSnapshots {
+ public:
+  FluidSnapshots(const RunFolder& folder, std::int64_t every);
+  bool enabled() const { return every_ > 0; }
+  bool due(std::uint64_t cycle) const { return every_ > 0 && cycle >= next_; }
+  bool written_at(std::uint64_t cycle) const { return last_ && *last_ == cycle; }
+  void write(const bdl::v1::FieldReply& field, std::uint64_t cycle);
+
+ private:
+  std::string dir_;
+  std::uint64_t every_, next_ = 0;
+  std::optional<std::uint64_t> last_;
+  std::unique_ptr<PvdCollection> pvd_;
+};
+
 // Particle snapshots every `every` DEM cycles (0 = none): vtk/particles_
 // <cycle>.vtp, listed in vtk/particles.pvd. The caller asks dem_adapter for a
 // state with outlines when due() says so.
 class ParticleSnapshots {
  public:
   ParticleSnapshots(const RunFolder& folder, std::int64_t every);
+  bool enabled() const { return every_ > 0; }
   bool due(std::uint64_t cycle) const { return every_ > 0 && cycle >= next_; }
+  bool written_at(std::uint64_t cycle) const { return last_ && *last_ == cycle; }
   void write(const bdl::v1::DemState& state);
   // For checkpoints: the next cycle due and the collection's entries.
   std::uint64_t next_due() const { return next_; }
@@ -147,8 +173,8 @@ class ParticleSnapshots {
  private:
   std::string dir_;
   std::uint64_t every_, next_ = 0;
+  std::optional<std::uint64_t> last_;
   std::unique_ptr<PvdCollection> pvd_;
 };
-
 
 }  // namespace bdl::orchestrator
