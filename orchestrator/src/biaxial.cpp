@@ -273,7 +273,11 @@ void run_biaxial(const Case& c, DemLink& dem, const RunFolder& folder, json& sum
       ++breaks_written;
     }
     TimeseriesRow row = dem_status_row(st);
-    row.set("confining_stress", confining).set("r_tensile", st.r_tensile_m()).set("r_shear", st.r_shear_m());
+    row.set("confining_stress", confining);
+    // Before the first break of a kind its mean distance is undefined: left
+    // empty, as in sand_production's rows (0 would read as the centre).
+    if (st.bonds_broken_tensile() > 0) row.set("r_tensile", st.r_tensile_m());
+    if (st.bonds_broken_shear() > 0) row.set("r_shear", st.r_shear_m());
     timeseries.row(row.values());
   };
   auto check_finite = [&](const v1::DemStatus& st) {

@@ -40,16 +40,52 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace {
 
 namespace fs = std::filesystem;
+
+std::vector<std::string> cells_of(const std::string& line) {
+  std::vector<std::string> out(1);
+  for (char ch : line) {
+    if (ch == ',') out.emplace_back();
+    else out.back() += ch;
+  }
+  return out;
+}
+
+// DESIGN.md §6: r_tensile and r_shear are the mean distances of the bonds
+// broken so far in that mode; before the first such break there is none, and
+// the cell is left empty (0 would read as the centre).
+void expect_break_radii_only_after_breaks(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  const auto header = cells_of(line);
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    const auto c = cells_of(line);
+    ASSERT_EQ(c.size(), header.size()) << line;
+    for (const auto& [count, radius] : {std::pair{"bonds_broken_tensile", "r_tensile"},
+                                        std::pair{"bonds_broken_shear", "r_shear"}}) {
+      const std::string& n = c[column(count)];
+      EXPECT_EQ(c[column(radius)].empty(), n.empty() || n == "0") << radius << " in " << line;
+    }
+    ++rows;
+  }
+  EXPECT_GT(rows, 2u);
+}
 
 nlohmann::json run_case(const std::string& file, const std::string& tag, const std::string& extra = "") {
   const fs::path out = fs::temp_directory_path() / ("bdl-validation-" + tag + "-" + std::to_string(::getpid()));
@@ -64,6 +100,7 @@ nlohmann::json run_case(const std::string& file, const std::string& tag, const s
   EXPECT_EQ(j.value("status", ""), "ok");
   EXPECT_TRUE(fs::exists(out / "stress_strain.csv"));
   EXPECT_TRUE(fs::exists(out / "timeseries.csv"));
+  expect_break_radii_only_after_breaks(out / "timeseries.csv");
   EXPECT_TRUE(fs::exists(out / "events.csv"));
   EXPECT_TRUE(fs::exists(out / "case.yaml"));
   if (!::testing::Test::HasFailure()) {
