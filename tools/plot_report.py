@@ -447,13 +447,9 @@ def plot_bond_map(run: Run) -> list[Path]:
     return [save(fig, run.dir / "bond_map.png")]
 
 
-def plot_cavity_flow(run: Run) -> list[Path]:
-    """Fluid velocity vectors near the cavity from the last fluid snapshot (the
-    study's Fig. 14), over the solid fraction."""
-    snap = _last(list((run.dir / "vtk").glob("fluid_*.vti")))
-    if snap is None:
-        note(f"{run.dir}: no fluid snapshot in vtk/, flow plot skipped")
-        return []
+def _read_vti(snap: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A fluid snapshot as cell-centre coordinates x, y (mm), velocity
+    (ny, nx, 3) in m/s and solid fraction (ny, nx)."""
     import re
     text = snap.read_text()
     ext = [int(v) for v in re.search(r'WholeExtent="([^"]+)"', text).group(1).split()]
@@ -463,8 +459,61 @@ def plot_cavity_flow(run: Run) -> list[Path]:
     a = _vtk_arrays(text)
     v = a["velocity"].reshape(ny, nx, 3)
     sf = a.get("solid_fraction", np.zeros(nx * ny)).reshape(ny, nx)
-    x = (org[0] + h * np.arange(nx)) * 1e3
-    y = (org[1] + h * np.arange(ny)) * 1e3
+    return (org[0] + h * np.arange(nx)) * 1e3, (org[1] + h * np.arange(ny)) * 1e3, v, sf
+
+
+def plot_flow_field(run: Run) -> list[Path]:
+    """The fluid speed of the last fluid snapshot with streamlines, the grains
+    outlined where the solid fraction is one half: around the settling grain
+    (four diameters each way) for sedimentation, the whole medium for
+    permeability."""
+    snap = _last(list((run.dir / "vtk").glob("fluid_*.vti")))
+    if snap is None:
+        note(f"{run.dir}: no fluid snapshot in vtk/, flow field plot skipped")
+        return []
+    x, y, v, sf = _read_vti(snap)
+    ix, iy = np.arange(len(x)), np.arange(len(y))
+    sedimentation = run.summary.get("kind") == "sedimentation"
+    if sedimentation:
+        numerics = run.summary.get("numerics", {})
+        pos = run.summary.get("final_position")
+        cells = numerics.get("cells_per_diameter")
+        if isinstance(pos, list) and len(pos) == 2 and isinstance(cells, (int, float)) and len(x) > 1:
+            d = cells * (x[1] - x[0])  # mm
+            ix = np.where(np.abs(x - pos[0] * 1e3) <= 4 * d)[0]
+            iy = np.where(np.abs(y - pos[1] * 1e3) <= 4 * d)[0]
+    u, w = v[np.ix_(iy, ix)][..., 0], v[np.ix_(iy, ix)][..., 1]
+    speed = np.hypot(u, w)
+    xs, ys = x[ix], y[iy]
+    fig, ax = plt.subplots(figsize=(6.5, 6.0))
+    im = ax.imshow(speed, origin="lower", extent=[xs[0], xs[-1], ys[0], ys[-1]], cmap="viridis")
+    fig.colorbar(im, ax=ax, label="fluid speed (m/s)")
+    solid = sf[np.ix_(iy, ix)] > 0.5
+    if len(xs) > 2 and len(ys) > 2 and speed.max() > 0:
+        # Not through the grains: inside a fixed one the velocity is noise.
+        ax.streamplot(xs, ys, np.ma.masked_where(solid, u), np.ma.masked_where(solid, w), color="white",
+                      linewidth=0.5, density=1.2, arrowsize=0.6)
+    if solid.any():
+        ax.contour(xs, ys, sf[np.ix_(iy, ix)], levels=[0.5], colors="tab:red", linewidths=0.8)
+    ax.set_xlim(xs[0], xs[-1])
+    ax.set_ylim(ys[0], ys[-1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    count = snap.stem.split("_")[-1].lstrip("0") or "0"
+    what = f"cycle {count}" if sedimentation else f"LBM step {count} (steady state)"
+    ax.set_title(f"{run.name}: fluid speed, {what}")
+    return [save(fig, run.dir / "flow_field.png")]
+
+
+def plot_cavity_flow(run: Run) -> list[Path]:
+    """Fluid velocity vectors near the cavity from the last fluid snapshot (the
+    study's Fig. 14), over the solid fraction."""
+    snap = _last(list((run.dir / "vtk").glob("fluid_*.vti")))
+    if snap is None:
+        note(f"{run.dir}: no fluid snapshot in vtk/, flow plot skipped")
+        return []
+    x, y, v, sf = _read_vti(snap)
     cav = (run.summary.get("specimen", {}).get("cavity_diameter_m") or 0.02) / 2 * 1e3
     win = 2.5 * cav
     ix = np.where(np.abs(x) <= win)[0]
@@ -638,8 +687,8 @@ PLOTTERS = {
     "poiseuille": [plot_profile],
     "biaxial": [plot_stress_strain],
     "ucs": [plot_stress_strain],
-    "sedimentation": [plot_trajectory],
-    "permeability": [plot_permeability],
+    "sedimentation": [plot_trajectory, plot_flow_field],
+    "permeability": [plot_permeability, plot_flow_field],
     "sand_production": [plot_timeseries, plot_stages, plot_bond_map, plot_cavity_flow],
 }
 

@@ -112,6 +112,17 @@ std::vector<double> vtk_array(const fs::path& file, const std::string& name) {
   return out;
 }
 
+// `orchestrator report DIR` succeeds and writes these plots into DIR.
+void expect_report(const fs::path& cwd, const fs::path& dir, const std::vector<std::string>& plots) {
+  auto report = start_orchestrator(cwd, "report " + quote(dir.string()));
+  const auto st = report.wait_for(120s);
+  ASSERT_TRUE(st && st->success()) << slurp(cwd / "stderr.txt");
+  for (const auto& p : plots) {
+    ASSERT_TRUE(fs::exists(dir / p)) << p << "\n" << slurp(cwd / "stderr.txt");
+    EXPECT_GT(fs::file_size(dir / p), 10000u) << p;  // a drawn figure, not an empty canvas
+  }
+}
+
 TEST(Coupled, IpcAndTcpGiveIdenticalTrajectoriesAndSnapshots) {
   TempDir tmp;
   const fs::path a = tmp.path() / "ipc", b = tmp.path() / "tcp";
@@ -153,6 +164,7 @@ TEST(Coupled, IpcAndTcpGiveIdenticalTrajectoriesAndSnapshots) {
   EXPECT_NEAR(covered, std::numbers::pi * 2.5e-3 * 2.5e-3 / 4 / (2e-4 * 2e-4), 1e-3);
   for (const auto& f : fluid) EXPECT_EQ(slurp(a / "vtk" / f), slurp(b / "vtk" / f)) << f;
   for (const auto& f : grains) EXPECT_EQ(slurp(a / "vtk" / f), slurp(b / "vtk" / f)) << f;
+  expect_report(tmp.path(), a, {"trajectory.png", "flow_field.png"});
   // Both external servers were told to shut down and ended by themselves.
   const auto el = lbm.process.wait_for(10s), ed = dem.process.wait_for(10s);
   ASSERT_TRUE(el && ed);
@@ -186,6 +198,7 @@ TEST(Coupled, APermeabilityRunWritesItsGrainsAndItsSteadyFlow) {
   q /= static_cast<double>(solid.size());
   EXPECT_NEAR(q / s["superficial_velocity_m_s"].get<double>(), 1.0, 1e-9);
   EXPECT_NEAR(1 - covered / static_cast<double>(solid.size()), s["lattice_porosity"].get<double>(), 1e-9);
+  expect_report(tmp.path(), out, {"permeability.png", "flow_field.png"});
 }
 
 // Kills `victim` (its socket names it) once the run has written rows, then
