@@ -327,22 +327,20 @@ void write_particles_vtp(const std::string& path, const bdl::v1::DemState& st) {
   write_whole(path, out.str());
 }
 
-ParticleSnapshots::ParticleSnapshots(const RunFolder& folder, std::int64_t every)
+SnapshotSeries::SnapshotSeries(const RunFolder& folder, const std::string& collection, std::int64_t every)
     : dir_(folder.path("vtk")), every_(static_cast<std::uint64_t>(std::max<std::int64_t>(0, every))) {
   if (every_ > 0) {
     fs::create_directories(dir_);
-    pvd_ = std::make_unique<PvdCollection>((fs::path(dir_) / "particles.pvd").string());
+    pvd_ = std::make_unique<PvdCollection>((fs::path(dir_) / collection).string());
   }
 }
 
-void ParticleSnapshots::write(const bdl::v1::DemState& state) {
-  if (!pvd_) return;
-  char name[48];
-  std::snprintf(name, sizeof name, "particles_%010llu.vtp", static_cast<unsigned long long>(state.cycle()));
-  write_particles_vtp((fs::path(dir_) / name).string(), state);
-  pvd_->add(state.time_s(), name);
-  next_ = state.cycle() + every_;
-  last_ = state.cycle();
+std::string SnapshotSeries::path_of(const std::string& file) const { return (fs::path(dir_) / file).string(); }
+
+void SnapshotSeries::listed(const std::string& file, double time_s, std::uint64_t cycle) {
+  pvd_->add(time_s, file);
+  next_ = cycle + every_;
+  last_ = cycle;
 }
 
 std::string fluid_snapshot_name(std::uint64_t cycle) {
@@ -351,21 +349,19 @@ std::string fluid_snapshot_name(std::uint64_t cycle) {
   return name;
 }
 
-FluidSnapshots::FluidSnapshots(const RunFolder& folder, std::int64_t every)
-    : dir_(folder.path("vtk")), every_(static_cast<std::uint64_t>(std::max<std::int64_t>(0, every))) {
-  if (every_ > 0) {
-    fs::create_directories(dir_);
-    pvd_ = std::make_unique<PvdCollection>((fs::path(dir_) / "fluid.pvd").string());
-  }
+void FluidSnapshots::write(const bdl::v1::FieldReply& field, std::uint64_t cycle) {
+  if (!enabled()) return;
+  const std::string name = fluid_snapshot_name(cycle);
+  write_fluid_vti(path_of(name), field);
+  listed(name, field.time_s(), cycle);
 }
 
-void FluidSnapshots::write(const bdl::v1::FieldReply& field, std::uint64_t cycle) {
-  if (!pvd_) return;
-  const std::string name = fluid_snapshot_name(cycle);
-  write_fluid_vti((fs::path(dir_) / name).string(), field);
-  pvd_->add(field.time_s(), name);
-  next_ = cycle + every_;
-  last_ = cycle;
+void ParticleSnapshots::write(const bdl::v1::DemState& state) {
+  if (!enabled()) return;
+  char name[48];
+  std::snprintf(name, sizeof name, "particles_%010llu.vtp", static_cast<unsigned long long>(state.cycle()));
+  write_particles_vtp(path_of(name), state);
+  listed(name, state.time_s(), state.cycle());
 }
 
 void PvdCollection::add(double time_s, const std::string& relative_file) {

@@ -132,36 +132,15 @@ class PvdCollection {
 // snapshot, so that tools find them all with one pattern.
 std::string fluid_snapshot_name(std::uint64_t cycle);
 
-// Fluid snapshots every `every` cycles (0 = none): vtk/fluid_<cycle>.vti,
-// listed in vtk/fluid.pvd. `cycle` is the DEM cycle, or the LBM step in a
-// kind whose grains do not move (permeability). The caller asks lbm_server
-// for the field when due() says so, and for the last state of a run when
-// written_at() says it is not there yet.
-class FluidSnapshots {
+// A series of VTK snapshots every `every` cycles (0 = none) in vtk/, listed in
+// one .pvd collection there. The caller asks its server for the data when
+// due() says so, and for the last state of a run when written_at() says it is
+// not there yet.
+class SnapshotSeries {
  public:
-  FluidSnapshots(const RunFolder& folder, std::int64_t every);
   bool enabled() const { return every_ > 0; }
   bool due(std::uint64_t cycle) const { return every_ > 0 && cycle >= next_; }
   bool written_at(std::uint64_t cycle) const { return last_ && *last_ == cycle; }
-  void write(const bdl::v1::FieldReply& field, std::uint64_t cycle);
-
- private:
-  std::string dir_;
-  std::uint64_t every_, next_ = 0;
-  std::optional<std::uint64_t> last_;
-  std::unique_ptr<PvdCollection> pvd_;
-};
-
-// Particle snapshots every `every` DEM cycles (0 = none): vtk/particles_
-// <cycle>.vtp, listed in vtk/particles.pvd. The caller asks dem_adapter for a
-// state with outlines when due() says so.
-class ParticleSnapshots {
- public:
-  ParticleSnapshots(const RunFolder& folder, std::int64_t every);
-  bool enabled() const { return every_ > 0; }
-  bool due(std::uint64_t cycle) const { return every_ > 0 && cycle >= next_; }
-  bool written_at(std::uint64_t cycle) const { return last_ && *last_ == cycle; }
-  void write(const bdl::v1::DemState& state);
   // For checkpoints: the next cycle due and the collection's entries.
   std::uint64_t next_due() const { return next_; }
   PvdCollection::Entries entries() const { return pvd_ ? pvd_->entries() : PvdCollection::Entries{}; }
@@ -170,11 +149,34 @@ class ParticleSnapshots {
     if (pvd_) pvd_->restore(std::move(entries));
   }
 
+ protected:
+  SnapshotSeries(const RunFolder& folder, const std::string& collection, std::int64_t every);
+  std::string path_of(const std::string& file) const;
+  // After `file` (in vtk/) was written: listed at `time_s`, the next one due
+  // `every` cycles after `cycle`.
+  void listed(const std::string& file, double time_s, std::uint64_t cycle);
+
  private:
   std::string dir_;
   std::uint64_t every_, next_ = 0;
   std::optional<std::uint64_t> last_;
   std::unique_ptr<PvdCollection> pvd_;
+};
+
+// vtk/fluid_<cycle>.vti in vtk/fluid.pvd. `cycle` is the DEM cycle, or the
+// LBM step in a kind whose grains do not move (permeability).
+class FluidSnapshots : public SnapshotSeries {
+ public:
+  FluidSnapshots(const RunFolder& folder, std::int64_t every) : SnapshotSeries(folder, "fluid.pvd", every) {}
+  void write(const bdl::v1::FieldReply& field, std::uint64_t cycle);
+};
+
+// vtk/particles_<cycle>.vtp in vtk/particles.pvd, from a DemState asked with
+// outlines.
+class ParticleSnapshots : public SnapshotSeries {
+ public:
+  ParticleSnapshots(const RunFolder& folder, std::int64_t every) : SnapshotSeries(folder, "particles.pvd", every) {}
+  void write(const bdl::v1::DemState& state);
 };
 
 }  // namespace bdl::orchestrator
