@@ -290,11 +290,10 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   CsvWriter events = options.resume ? CsvWriter::continuing(folder.path("events.csv"), events_columns(),
                                                             ck.at("events_bytes").get<std::uint64_t>())
                                     : CsvWriter(folder.path("events.csv"), events_columns());
-  std::filesystem::create_directories(folder.path("vtk"));
-  PvdCollection pvd(folder.path("vtk/fluid.pvd"));
+  FluidSnapshots fluid(folder, c.output.snapshot_every);
   ParticleSnapshots particles(folder, c.output.snapshot_every);
   if (options.resume) {
-    pvd.restore(pvd_entries(ck.at("fluid_pvd")));
+    fluid.restore(ck.at("next_snapshot").get<std::uint64_t>(), pvd_entries(ck.at("fluid_pvd")));
     particles.restore(ck.at("particles_next").get<std::uint64_t>(), pvd_entries(ck.at("particles_pvd")));
   }
   v1::DemState snapshot;
@@ -306,7 +305,6 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   // schedule.ramp_cycles says otherwise (so that a finer time series need not
   // change the loading).
   const std::uint64_t ramp = c.schedule.ramp_cycles ? static_cast<std::uint64_t>(*c.schedule.ramp_cycles) : every;
-  const auto snapshot_every = static_cast<std::uint64_t>(std::max<std::int64_t>(0, c.output.snapshot_every));
   const std::uint64_t total_cycles = per_stage * sch.confining_stress_pa.size();
 
   Progress progress(options.terminal, options.log_interval_s);
@@ -316,7 +314,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
   std::uint64_t produced_total = 0, done = 0;
   // DEM cycles as dem_adapter counts them (from the start of the
   // preparation); a coupled run rounds each request up to whole exchanges.
-  std::uint64_t cycle_now = dem.status().cycle(), next_snapshot = cycle_now;
+  std::uint64_t cycle_now = dem.status().cycle();
   double max_mach = 0;
   std::optional<double> initiation, catastrophic;
   json stages = json::array();  // stage_json of each completed stage
@@ -387,7 +385,6 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
                      std::to_string(ck.at("cycle").get<std::uint64_t>()));
     produced_total = ck.at("produced_total").get<std::uint64_t>();
     done = ck.at("cycles").get<std::uint64_t>();
-    next_snapshot = ck.at("next_snapshot").get<std::uint64_t>();
     max_mach = ck.at("max_mach").get<double>();
     if (!ck.at("initiation").is_null()) initiation = ck.at("initiation").get<double>();
     if (!ck.at("catastrophic").is_null()) catastrophic = ck.at("catastrophic").get<double>();
@@ -431,7 +428,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     j["radius_m"] = radius_m;
     j["grains_now"] = grains_now;
     j["produced_total"] = produced_total;
-    j["next_snapshot"] = next_snapshot;
+    j["next_snapshot"] = fluid.next_due();
     j["max_mach"] = max_mach;
     j["initiation"] = initiation ? json(*initiation) : json(nullptr);
     j["catastrophic"] = catastrophic ? json(*catastrophic) : json(nullptr);
@@ -441,7 +438,7 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     j["mach_warned"] = mach_warned;
     j["timeseries_bytes"] = timeseries.bytes();
     j["events_bytes"] = events.bytes();
-    j["fluid_pvd"] = pvd_json(pvd.entries());
+    j["fluid_pvd"] = pvd_json(fluid.entries());
     j["particles_next"] = particles.next_due();
     j["particles_pvd"] = pvd_json(particles.entries());
     j["wall_s"] = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -672,14 +669,12 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           if (status.bonds_broken_shear() > 0) row.set("r_shear", status.r_shear_m());
           timeseries.row(row.values());
           row_mach = 0;
-          if (snapshot_every > 0 && (status.cycle() >= next_snapshot || !failure.empty())) {
+          // A failing run also leaves the state it failed in.
+          if (fluid.due(status.cycle()) || (!failure.empty() && fluid.enabled())) {
             lbm.field(field);
-            const std::string name = fluid_snapshot_name(status.cycle());
-            write_fluid_vti(folder.path("vtk/" + name), field);
-            pvd.add(status.time_s(), name);
-            next_snapshot = status.cycle() + snapshot_every;
+            fluid.write(field, status.cycle());
           }
-          if (particles.due(status.cycle()) || (!failure.empty() && snapshot_every > 0)) {
+          if (particles.due(status.cycle()) || (!failure.empty() && particles.enabled())) {
             dem.state(snapshot, /*outlines=*/true);
             particles.write(snapshot);
           }
