@@ -482,26 +482,28 @@ def plot_flow_field(run: Run) -> list[Path]:
             d = cells * (x[1] - x[0])  # mm
             ix = np.where(np.abs(x - pos[0] * 1e3) <= 4 * d)[0]
             iy = np.where(np.abs(y - pos[1] * 1e3) <= 4 * d)[0]
-    u, w = v[np.ix_(iy, ix)][..., 0], v[np.ix_(iy, ix)][..., 1]
+    window, sf = v[np.ix_(iy, ix)], sf[np.ix_(iy, ix)]
+    u, w = window[..., 0], window[..., 1]
     speed = np.hypot(u, w)
     xs, ys = x[ix], y[iy]
     fig, ax = plt.subplots(figsize=(6.5, 6.0))
     im = ax.imshow(speed, origin="lower", extent=[xs[0], xs[-1], ys[0], ys[-1]], cmap="viridis")
     fig.colorbar(im, ax=ax, label="fluid speed (m/s)")
-    solid = sf[np.ix_(iy, ix)] > 0.5
+    solid = sf > 0.5
     if len(xs) > 2 and len(ys) > 2 and speed.max() > 0:
         # Not through the grains: inside a fixed one the velocity is noise.
         ax.streamplot(xs, ys, np.ma.masked_where(solid, u), np.ma.masked_where(solid, w), color="white",
                       linewidth=0.5, density=1.2, arrowsize=0.6)
     if solid.any():
-        ax.contour(xs, ys, sf[np.ix_(iy, ix)], levels=[0.5], colors="tab:red", linewidths=0.8)
+        ax.contour(xs, ys, sf, levels=[0.5], colors="tab:red", linewidths=0.8)
     ax.set_xlim(xs[0], xs[-1])
     ax.set_ylim(ys[0], ys[-1])
     ax.set_aspect("equal")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     count = snap.stem.split("_")[-1].lstrip("0") or "0"
-    what = f"cycle {count}" if sedimentation else f"LBM step {count} (steady state)"
+    steady = " (steady state)" if run.summary.get("status") == "ok" else ""
+    what = f"cycle {count}" if sedimentation else f"LBM step {count}{steady}"
     ax.set_title(f"{run.name}: fluid speed, {what}")
     return [save(fig, run.dir / "flow_field.png")]
 

@@ -182,20 +182,12 @@ void run_poiseuille(const Case& c, LbmLink& lbm, const RunFolder& folder, json& 
   CsvWriter timeseries(folder.path("timeseries.csv"), timeseries_columns());
   CsvWriter events(folder.path("events.csv"), events_columns());
   (void)events;  // no grains, no bonds: the header only
-  std::filesystem::create_directories(folder.path("vtk"));
-  PvdCollection pvd(folder.path("vtk/fluid.pvd"));
+  FluidSnapshots snapshots(folder, c.output.snapshot_every);
 
   const std::uint64_t max_steps = static_cast<std::uint64_t>(p.max_steps);
   const std::uint64_t every = static_cast<std::uint64_t>(c.output.every);
   const std::uint64_t snap_every = static_cast<std::uint64_t>(c.output.snapshot_every);
   v1::FieldReply field;
-  std::uint64_t last_snapshot = std::numeric_limits<std::uint64_t>::max();
-  auto snapshot = [&](const v1::FieldReply& f) {
-    const std::string name = fluid_snapshot_name(f.step());
-    write_fluid_vti(folder.path("vtk/" + name), f);
-    pvd.add(f.time_s(), name);
-    last_snapshot = f.step();
-  };
 
   Progress progress(options.terminal, options.log_interval_s);
   const auto t0 = std::chrono::steady_clock::now();
@@ -229,9 +221,10 @@ void run_poiseuille(const Case& c, LbmLink& lbm, const RunFolder& folder, json& 
     summary["steps"] = step;
     summary["numerics"]["max_mach"] = st.max_mach();
     if (step % every == 0) write_row();
+    // The chunks stop at every multiple of snapshot_every: a snapshot there.
     if (snap_every > 0 && step % snap_every == 0) {
       lbm.field(field);
-      snapshot(field);
+      snapshots.write(field, step);
     }
     steady = st.relative_change() < p.tolerance && st.max_mach() > 0;
     if (steady || step >= max_steps) break;
@@ -270,7 +263,7 @@ void run_poiseuille(const Case& c, LbmLink& lbm, const RunFolder& folder, json& 
     throw RunError("the field is " + std::to_string(field.nx()) + " x " + std::to_string(field.ny()) +
                    ", the lattice " + std::to_string(conf.nx()) + " x " + std::to_string(conf.ny()));
   }
-  if (snap_every > 0 && last_snapshot != field.step()) snapshot(field);
+  if (snapshots.enabled() && !snapshots.written_at(field.step())) snapshots.write(field, field.step());
 
   const auto profile = extract_profile(field, 0.5 * p.length_m, analytic);
   {

@@ -343,15 +343,10 @@ void SnapshotSeries::listed(const std::string& file, double time_s, std::uint64_
   last_ = cycle;
 }
 
-std::string fluid_snapshot_name(std::uint64_t cycle) {
-  char name[48];
-  std::snprintf(name, sizeof name, "fluid_%010llu.vti", static_cast<unsigned long long>(cycle));
-  return name;
-}
-
 void FluidSnapshots::write(const bdl::v1::FieldReply& field, std::uint64_t cycle) {
   if (!enabled()) return;
-  const std::string name = fluid_snapshot_name(cycle);
+  char name[48];
+  std::snprintf(name, sizeof name, "fluid_%010llu.vti", static_cast<unsigned long long>(cycle));
   write_fluid_vti(path_of(name), field);
   listed(name, field.time_s(), cycle);
 }

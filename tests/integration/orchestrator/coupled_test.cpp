@@ -30,6 +30,7 @@
 #include "bdl/orchestrator/child_process.hpp"
 #include "bdl/protocol/transport.hpp"
 #include "bdl/test/files.hpp"
+#include "bdl/test/vtk.hpp"
 
 namespace bdl::orchestrator {
 namespace {
@@ -89,27 +90,9 @@ std::size_t rows(const fs::path& csv) {
   return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
 }
 
-// The entries of a .pvd collection: the files it lists, in order.
-std::vector<std::string> pvd_files(const fs::path& pvd) {
-  std::vector<std::string> out;
-  const std::string t = slurp(pvd);
-  for (std::size_t at = t.find("file=\""); at != std::string::npos; at = t.find("file=\"", at)) {
-    at += 6;
-    out.push_back(t.substr(at, t.find('"', at) - at));
-  }
-  return out;
-}
-
-// The numbers of one DataArray of an ASCII VTK file.
+std::vector<std::string> pvd_files(const fs::path& pvd) { return test::pvd_files(slurp(pvd)); }
 std::vector<double> vtk_array(const fs::path& file, const std::string& name) {
-  const std::string t = slurp(file);
-  const std::size_t tag = t.find("Name=\"" + name + "\"");
-  if (tag == std::string::npos) return {};
-  const std::size_t from = t.find('>', tag) + 1;
-  std::istringstream in(t.substr(from, t.find('<', from) - from));
-  std::vector<double> out;
-  for (double v; in >> v;) out.push_back(v);
-  return out;
+  return test::vtk_array(slurp(file), name);
 }
 
 // `orchestrator report DIR` succeeds and writes these plots into DIR.

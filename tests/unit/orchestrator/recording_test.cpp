@@ -18,19 +18,12 @@
 
 #include "bdl/orchestrator/recording.hpp"
 #include "bdl/test/files.hpp"
+#include "bdl/test/vtk.hpp"
 
 namespace bdl::orchestrator {
 namespace {
 
-std::vector<double> numbers_in(const std::string& text, const std::string& array) {
-  const std::regex re("Name=\"" + array + "\"[^>]*>([^<]*)<");
-  std::smatch m;
-  EXPECT_TRUE(std::regex_search(text, m, re)) << array;
-  std::istringstream in(m[1]);
-  std::vector<double> out;
-  for (double v; in >> v;) out.push_back(v);
-  return out;
-}
+using test::vtk_array;
 
 // Grain 4: the unit square; grain 9: a disc of radius 0.5.
 v1::DemState square_and_disc() {
@@ -75,7 +68,7 @@ TEST(Recording, ParticleSnapshotsHaveTheGrainsAreas) {
   std::vector<double> p;
   for (double v; in >> v;) p.push_back(v);
   ASSERT_EQ(p.size(), 28u * 3);
-  const auto offsets = numbers_in(text, "offsets");
+  const auto offsets = vtk_array(text, "offsets");
   ASSERT_EQ(offsets, (std::vector<double>{4, 28}));
   const auto area = [&](std::size_t a, std::size_t b) {
     double s2 = 0;
@@ -87,8 +80,8 @@ TEST(Recording, ParticleSnapshotsHaveTheGrainsAreas) {
   };
   EXPECT_NEAR(area(0, 4), 1.0, 1e-12);
   EXPECT_NEAR(area(4, 28), 12 * 0.25 * std::sin(std::numbers::pi / 12), 1e-9);
-  EXPECT_EQ(numbers_in(text, "id"), (std::vector<double>{4, 9}));
-  EXPECT_EQ(numbers_in(text, "broken_bond_fraction"), (std::vector<double>{0, 0.5}));
+  EXPECT_EQ(vtk_array(text, "id"), (std::vector<double>{4, 9}));
+  EXPECT_EQ(vtk_array(text, "broken_bond_fraction"), (std::vector<double>{0, 0.5}));
   s.clear_outline_offset();
   EXPECT_THROW(write_particles_vtp(path, s), std::runtime_error);
 }

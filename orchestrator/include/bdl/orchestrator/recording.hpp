@@ -128,10 +128,6 @@ class PvdCollection {
   std::vector<std::pair<double, std::string>> entries_;
 };
 
-// vtk/fluid_<cycle, ten digits>.vti: the name every kind gives a fluid
-// snapshot, so that tools find them all with one pattern.
-std::string fluid_snapshot_name(std::uint64_t cycle);
-
 // A series of VTK snapshots every `every` cycles (0 = none) in vtk/, listed in
 // one .pvd collection there. The caller asks its server for the data when
 // due() says so, and for the last state of a run when written_at() says it is
@@ -163,8 +159,9 @@ class SnapshotSeries {
   std::unique_ptr<PvdCollection> pvd_;
 };
 
-// vtk/fluid_<cycle>.vti in vtk/fluid.pvd. `cycle` is the DEM cycle, or the
-// LBM step in a kind whose grains do not move (permeability).
+// vtk/fluid_<cycle, ten digits>.vti in vtk/fluid.pvd, the names of every
+// kind's fluid snapshots. `cycle` is the DEM cycle, or the LBM step in a kind
+// without DEM cycles (poiseuille, permeability).
 class FluidSnapshots : public SnapshotSeries {
  public:
   FluidSnapshots(const RunFolder& folder, std::int64_t every) : SnapshotSeries(folder, "fluid.pvd", every) {}
