@@ -79,7 +79,10 @@ struct StageRecord {
   double stress = 0;
   std::uint64_t produced = 0;
   std::vector<std::uint64_t> per_segment;
-  double mean_stress = 0, relaxation = 0, r_tensile = 0, r_shear = 0;
+  double mean_stress = 0, relaxation = 0;
+  // Mean distances of the bonds broken so far in tension and in shear; empty
+  // until the first break of the kind (a 0 would read as a break at the centre).
+  std::optional<double> r_tensile, r_shear;
   // Largest relative fluid mass drift over a segment's second half; empty when
   // no segment of the stage ran into its second half (a stage cut short).
   std::optional<double> mass_drift;
@@ -331,8 +334,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
     j["produced_per_segment"] = st.per_segment;
     j["mean_stress"] = st.mean_stress;
     j["stress_relaxation"] = st.relaxation;
-    j["r_tensile"] = st.r_tensile;
-    j["r_shear"] = st.r_shear;
+    j["r_tensile"] = st.r_tensile ? json(*st.r_tensile) : json(nullptr);
+    j["r_shear"] = st.r_shear ? json(*st.r_shear) : json(nullptr);
     j["sanding_type"] = st.type;
     j["fluid_mass_drift"] = st.mass_drift ? json(*st.mass_drift) : json(nullptr);
     if (limited) j["boundary_unloaded_grain_cycles"] = st.unloaded;
@@ -535,8 +538,8 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
       // Against the stress applied last (below sigma when a stop came during the ramp).
       const double applied = load.stress_pa();
       st.relaxation = applied > 0 ? (applied - st.mean_stress) / applied : 0.0;
-      st.r_tensile = status.r_tensile_m();
-      st.r_shear = status.r_shear_m();
+      st.r_tensile = status.bonds_broken_tensile() > 0 ? std::optional(status.r_tensile_m()) : std::nullopt;
+      st.r_shear = status.bonds_broken_shear() > 0 ? std::optional(status.r_shear_m()) : std::nullopt;
       st.type = sanding_type(st.per_segment);
     };
     // A stage cut short (the lattice failed, or a signal) is not one of the

@@ -189,6 +189,8 @@ TEST(SandProduction, LargerCavityProducesMoreAndTensileBreaksLieNearer) {
     if (b1.at("initiation_stress") == 25e3) ++initiated_first;
     ASSERT_EQ(b1.at("stages").size(), 2u) << "seed " << tag << ": the 8 mm B1 ring did not finish both levels";
     const auto& last = b1["stages"].back();
+    ASSERT_FALSE(last.at("r_tensile").is_null() || last.at("r_shear").is_null())
+        << "seed " << tag << ": no bond broke in tension or in shear by the end of 50 kPa";
     const double rt = last.at("r_tensile").get<double>(), rs = last.at("r_shear").get<double>();
     std::printf("seed %d, B1, 8 mm: r_tensile %.2f mm, r_shear %.2f mm\n", seed, 1e3 * rt, 1e3 * rs);
     EXPECT_GT(rt, 0.0) << "seed " << tag;

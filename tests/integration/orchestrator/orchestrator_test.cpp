@@ -285,6 +285,9 @@ TEST(Orchestrator, AFlowTheLatticeCannotCarryEndsTheRunWithItsLastState) {
   EXPECT_NE(st["ended_by"].get<std::string>().find("Mach"), std::string::npos);
   EXPECT_EQ(st["cause"], "lattice");
   EXPECT_TRUE(st["fluid_mass_drift"].is_null()) << st.dump();  // the segment never reached its second half
+  // No bonds, so no break: the zone radii are empty, not 0 (a break at the centre).
+  EXPECT_TRUE(st["r_tensile"].is_null()) << st.dump();
+  EXPECT_TRUE(st["r_shear"].is_null()) << st.dump();
   // The last row and the last snapshots are the state of the exchange in
   // which the Mach number passed 0.3 (dem_adapter ends the request there).
   std::istringstream csv(slurp(out / "timeseries.csv"));
