@@ -16,7 +16,8 @@ add_library(bdl_orchestrator
   src/run.cpp
   src/sand_production.cpp
   src/sedimentation.cpp
-  src/signals.cpp)
+  src/signals.cpp
+  src/vtk_xml.cpp)
 add_library(bdl::orchestrator ALIAS bdl_orchestrator)
 # The commit the binaries were built from, for the versions a run records
 # (refreshed at every build, not only at configure time).
@@ -32,7 +33,7 @@ target_include_directories(bdl_orchestrator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(bdl_orchestrator
   PUBLIC bdl::protocol nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp CLI11::CLI11 spdlog::spdlog fmt::fmt bdl::warnings)
+  PRIVATE yaml-cpp CLI11::CLI11 spdlog::spdlog fmt::fmt ZLIB::ZLIB bdl::warnings)
 target_compile_definitions(bdl_orchestrator PRIVATE
   BDL_VERSION_STRING="${PROJECT_VERSION}"
   BDL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

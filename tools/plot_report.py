@@ -395,14 +395,50 @@ def _last(paths: list[Path]) -> Path | None:
     return sorted(paths)[-1] if paths else None
 
 
+_VTK_TYPES = {"Float64": "<f8", "Float32": "<f4", "Int64": "<i8", "Int32": "<i4", "UInt32": "<u4", "UInt8": "u1"}
+
+
+def _vtk_binary(body: str, dtype: str, compressed: bool) -> np.ndarray:
+    """A "binary" DataArray's values: a UInt32 header and the data, each
+    base64 on its own; with zlib, the header counts the blocks and gives
+    each one's compressed size (VTK's layout)."""
+    import base64
+    import zlib
+    body = "".join(body.split())
+    if not compressed:
+        size = int(np.frombuffer(base64.b64decode(body[:8]), "<u4")[0])
+        return np.frombuffer(base64.b64decode(body[8:])[:size], dtype)
+    blocks = int(np.frombuffer(base64.b64decode(body[:16]), "<u4")[0])
+    head_chars = 4 * -(-(12 + 4 * blocks) // 3)
+    head = np.frombuffer(base64.b64decode(body[:head_chars]), "<u4")
+    packed = base64.b64decode(body[head_chars:])
+    raw, at = [], 0
+    for size in head[3:3 + blocks]:
+        raw.append(zlib.decompress(packed[at:at + int(size)]))
+        at += int(size)
+    return np.frombuffer(b"".join(raw), dtype)
+
+
 def _vtk_arrays(text: str) -> dict[str, np.ndarray]:
+    """The data arrays of a .vti/.vtp file the orchestrator wrote (binary,
+    zlib-compressed; ASCII as older runs wrote them), by name; the points of
+    a .vtp as `_points` (n x 3)."""
     import re
+    compressed = 'compressor="vtkZLibDataCompressor"' in text
+
+    def values(tag: str, body: str) -> np.ndarray:
+        fmt = re.search(r'format="([^"]+)"', tag).group(1)
+        if fmt == "ascii":
+            return np.array(body.split(), float)
+        dtype = _VTK_TYPES[re.search(r'type="([^"]+)"', tag).group(1)]
+        return _vtk_binary(body, dtype, compressed).astype(float)
+
     out = {}
-    for m in re.finditer(r'<DataArray[^>]*Name="([^"]+)"[^>]*>([^<]*)<', text):
-        out[m.group(1)] = np.array(m.group(2).split(), float)
-    m = re.search(r"<Points>\s*<DataArray[^>]*>([^<]*)<", text)
+    for m in re.finditer(r'(<DataArray[^>]*Name="([^"]+)"[^>]*>)([^<]*)<', text):
+        out[m.group(2)] = values(m.group(1), m.group(3))
+    m = re.search(r"<Points>\s*(<DataArray[^>]*>)([^<]*)<", text)
     if m:
-        out["_points"] = np.array(m.group(1).split(), float).reshape(-1, 3)
+        out["_points"] = values(m.group(1), m.group(2)).reshape(-1, 3)
     return out
 
 

@@ -1,5 +1,7 @@
 #include "bdl/orchestrator/recording.hpp"
 
+#include "bdl/orchestrator/vtk_xml.hpp"
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -12,6 +14,7 @@
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace bdl::orchestrator {
 
@@ -244,19 +247,18 @@ TimeseriesRow dem_status_row(const bdl::v1::DemStatus& st) {
 
 namespace {
 
-void write_array(std::ostream& out, const char* name, int components,
-                 const google::protobuf::RepeatedField<double>& a,
-                 const google::protobuf::RepeatedField<double>* b = nullptr) {
-  out << "        <DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"" << components
-      << "\" format=\"ascii\">\n";
+// A scalar array, or a vector one of (a, b, 0) per entry.
+std::vector<double> values_of(const google::protobuf::RepeatedField<double>& a,
+                              const google::protobuf::RepeatedField<double>* b = nullptr) {
+  if (!b) return {a.begin(), a.end()};
+  std::vector<double> v;
+  v.reserve(3 * static_cast<std::size_t>(a.size()));
   for (int i = 0; i < a.size(); ++i) {
-    out << format_number(a.Get(i));
-    if (components == 3) {
-      out << ' ' << (b && i < b->size() ? format_number(b->Get(i)) : "0") << " 0";
-    }
-    out << ((i % 8 == 7) ? '\n' : ' ');
+    v.push_back(a.Get(i));
+    v.push_back(i < b->size() ? b->Get(i) : 0.0);
+    v.push_back(0.0);
   }
-  out << "\n        </DataArray>\n";
+  return v;
 }
 
 }  // namespace
@@ -267,17 +269,17 @@ void write_fluid_vti(const std::string& path, const bdl::v1::FieldReply& f) {
   const double oy = f.origin_m().y() + 0.5 * h;
   std::ostringstream out;
   out << "<?xml version=\"1.0\"?>\n"
-      << "<VTKFile type=\"ImageData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      << "<VTKFile type=\"ImageData\" " << vtk::kFileAttributes << ">\n"
       << "  <ImageData WholeExtent=\"0 " << (f.nx() ? f.nx() - 1 : 0) << " 0 " << (f.ny() ? f.ny() - 1 : 0)
       << " 0 0\" Origin=\"" << format_number(ox) << ' ' << format_number(oy) << " 0\" Spacing=\""
       << format_number(h) << ' ' << format_number(h) << ' ' << format_number(h) << "\">\n"
       << "    <Piece Extent=\"0 " << (f.nx() ? f.nx() - 1 : 0) << " 0 " << (f.ny() ? f.ny() - 1 : 0)
       << " 0 0\">\n"
       << "      <PointData Scalars=\"pressure\" Vectors=\"velocity\">\n";
-  write_array(out, "density", 1, f.density_kg_m3());
-  write_array(out, "pressure", 1, f.pressure_pa());
-  write_array(out, "velocity", 3, f.ux_m_s(), &f.uy_m_s());
-  if (f.solid_fraction_size() > 0) write_array(out, "solid_fraction", 1, f.solid_fraction());
+  vtk::data_array(out, "density", 1, values_of(f.density_kg_m3()));
+  vtk::data_array(out, "pressure", 1, values_of(f.pressure_pa()));
+  vtk::data_array(out, "velocity", 3, values_of(f.ux_m_s(), &f.uy_m_s()));
+  if (f.solid_fraction_size() > 0) vtk::data_array(out, "solid_fraction", 1, values_of(f.solid_fraction()));
   out << "      </PointData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n";
   write_whole(path, out.str());
 }
@@ -287,42 +289,41 @@ void write_particles_vtp(const std::string& path, const bdl::v1::DemState& st) {
   if (st.outline_offset_size() != n + 1 || st.radius_size() != n)
     throw std::runtime_error("write_particles_vtp: the state has no outlines (ask for them)");
   constexpr int kDiscSides = 24;  // a disc is drawn as a 24-gon
-  std::ostringstream pts, conn, offs;
-  std::size_t points = 0;
+  std::vector<double> pts;
+  std::vector<std::int64_t> conn, offs;
+  const auto point = [&](double x, double y) {
+    conn.push_back(static_cast<std::int64_t>(pts.size() / 3));
+    pts.insert(pts.end(), {x, y, 0.0});
+  };
   for (int k = 0; k < n; ++k) {
     const auto a = st.outline_offset(k), b = st.outline_offset(k + 1);
     if (b > a) {
-      for (auto q = a; q < b; ++q) {
-        pts << format_number(st.outline_x(static_cast<int>(q))) << ' ' << format_number(st.outline_y(static_cast<int>(q)))
-            << " 0\n";
-        conn << points++ << ' ';
-      }
+      for (auto q = a; q < b; ++q) point(st.outline_x(static_cast<int>(q)), st.outline_y(static_cast<int>(q)));
     } else {
       const double r = st.radius(k);
       for (int j = 0; j < kDiscSides; ++j) {
         const double t = st.angle(k) + 2 * 3.14159265358979323846 * j / kDiscSides;
-        pts << format_number(st.x(k) + r * std::cos(t)) << ' ' << format_number(st.y(k) + r * std::sin(t)) << " 0\n";
-        conn << points++ << ' ';
+        point(st.x(k) + r * std::cos(t), st.y(k) + r * std::sin(t));
       }
     }
-    offs << points << ' ';
+    offs.push_back(static_cast<std::int64_t>(conn.size()));
   }
+  const std::vector<std::uint32_t> ids(st.id().begin(), st.id().end());
   std::ostringstream out;
   out << "<?xml version=\"1.0\"?>\n"
-      << "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <PolyData>\n"
-      << "    <Piece NumberOfPoints=\"" << points << "\" NumberOfPolys=\"" << n << "\">\n"
-      << "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
-      << pts.str() << "        </DataArray>\n      </Points>\n"
-      << "      <Polys>\n        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n" << conn.str()
-      << "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n"
-      << offs.str() << "\n        </DataArray>\n      </Polys>\n"
+      << "<VTKFile type=\"PolyData\" " << vtk::kFileAttributes << ">\n  <PolyData>\n"
+      << "    <Piece NumberOfPoints=\"" << conn.size() << "\" NumberOfPolys=\"" << n << "\">\n"
+      << "      <Points>\n";
+  vtk::data_array(out, "", 3, pts);
+  out << "      </Points>\n      <Polys>\n";
+  vtk::data_array(out, "connectivity", 1, conn);
+  vtk::data_array(out, "offsets", 1, offs);
+  out << "      </Polys>\n"
       << "      <CellData Scalars=\"broken_bond_fraction\" Vectors=\"velocity\">\n";
-  out << "        <DataArray type=\"UInt32\" Name=\"id\" format=\"ascii\">\n";
-  for (int k = 0; k < n; ++k) out << st.id(k) << ' ';
-  out << "\n        </DataArray>\n";
-  write_array(out, "velocity", 3, st.vx(), &st.vy());
-  write_array(out, "angular_velocity", 1, st.omega());
-  write_array(out, "broken_bond_fraction", 1, st.broken_bond_fraction());
+  vtk::data_array(out, "id", 1, ids);
+  vtk::data_array(out, "velocity", 3, values_of(st.vx(), &st.vy()));
+  vtk::data_array(out, "angular_velocity", 1, values_of(st.omega()));
+  vtk::data_array(out, "broken_bond_fraction", 1, values_of(st.broken_bond_fraction()));
   out << "      </CellData>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
   write_whole(path, out.str());
 }

@@ -4,19 +4,21 @@
 // grain with its id, and a state without outlines is refused. A CSV file
 // continued after a checkpoint: cut back to its size then, appended to, its
 // size counted right before its first new row. A write that fails (a full
-// disk) is an error with its cause.
+// disk) is an error with its cause. The snapshots' binary arrays: base64 as
+// RFC 4648's examples have it, and zlib blocks that give back every byte
+// across a block's end, read by the tests' own reader.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <numbers>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "bdl/orchestrator/recording.hpp"
+#include "bdl/orchestrator/vtk_xml.hpp"
 #include "bdl/test/files.hpp"
 #include "bdl/test/vtk.hpp"
 
@@ -61,12 +63,7 @@ TEST(Recording, ParticleSnapshotsHaveTheGrainsAreas) {
   const std::string text = test::slurp(path);
   EXPECT_NE(text.find("NumberOfPolys=\"2\""), std::string::npos);
   EXPECT_NE(text.find("NumberOfPoints=\"28\""), std::string::npos);
-  std::regex pts_re("<Points>\\s*<DataArray[^>]*>([^<]*)<");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(text, m, pts_re));
-  std::istringstream in(m[1]);
-  std::vector<double> p;
-  for (double v; in >> v;) p.push_back(v);
+  const std::vector<double> p = test::vtk_points(text);
   ASSERT_EQ(p.size(), 28u * 3);
   const auto offsets = vtk_array(text, "offsets");
   ASSERT_EQ(offsets, (std::vector<double>{4, 28}));
@@ -128,6 +125,44 @@ TEST(Recording, AWriteToAFullDiskIsAnErrorNotALostFile) {
   EXPECT_TRUE(fails_with_its_cause([] { write_particles_vtp("/dev/full", square_and_disc()); })) << "a snapshot";
   EXPECT_TRUE(fails_with_its_cause([] { PvdCollection("/dev/full").add(0.5, "particles_0000000001.vtp"); }))
       << "a collection";
+}
+
+TEST(Recording, Base64IsRfc4648s) {
+  const auto b64 = [](const std::string& s) {
+    return vtk::base64({reinterpret_cast<const unsigned char*>(s.data()), s.size()});
+  };
+  // RFC 4648, section 10.
+  EXPECT_EQ(b64(""), "");
+  EXPECT_EQ(b64("f"), "Zg==");
+  EXPECT_EQ(b64("fo"), "Zm8=");
+  EXPECT_EQ(b64("foo"), "Zm9v");
+  EXPECT_EQ(b64("foob"), "Zm9vYg==");
+  EXPECT_EQ(b64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(b64("foobar"), "Zm9vYmFy");
+  const unsigned char high[] = {0xfb, 0xff, 0xbf};
+  EXPECT_EQ(vtk::base64(high), "+/+/");
+}
+
+// Sizes on both sides of the 32 KiB block (4096 doubles), none at all, and
+// three blocks and a part: each array comes back bit for bit.
+TEST(Recording, CompressedArraysComeBackWhole) {
+  for (const std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{4095}, std::size_t{4096},
+                              std::size_t{4097}, std::size_t{3 * 4096 + 17}}) {
+    std::vector<double> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = std::sin(0.37 * static_cast<double>(i)) * 1e3 + 
+                                                (i % 7 == 0 ? 0 : 1e-9 * static_cast<double>(i));
+    std::ostringstream out;
+    out << "<VTKFile " << vtk::kFileAttributes << ">\n";
+    vtk::data_array(out, "v", 1, v);
+    const auto back = vtk_array(out.str(), "v");
+    ASSERT_EQ(back.size(), n) << n;
+    for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(back[i], v[i]) << "entry " << i << " of " << n;
+  }
+  std::vector<std::int64_t> ids{-3, 0, 7, std::int64_t{1} << 40};
+  std::ostringstream out;
+  out << "<VTKFile " << vtk::kFileAttributes << ">\n";
+  vtk::data_array(out, "ids", 1, ids);
+  EXPECT_EQ(vtk_array(out.str(), "ids"), (std::vector<double>{-3, 0, 7, 1099511627776.0}));
 }
 
 }  // namespace

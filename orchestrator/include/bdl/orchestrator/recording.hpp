@@ -103,11 +103,11 @@ TimeseriesRow dem_status_row(const bdl::v1::DemStatus& status);
 // Number formatting shared by the CSV and JSON outputs: shortest round-trip.
 std::string format_number(double v);
 
-// ParaView image data (.vti, ASCII) of a fluid field, cell data as points at
+// ParaView image data (.vti, zlib-compressed binary) of a fluid field, cell data as points at
 // the cell centres: density, pressure, velocity, solid_fraction.
 void write_fluid_vti(const std::string& path, const bdl::v1::FieldReply& field);
 
-// ParaView polygon data (.vtp, ASCII) of the grains of a DemState asked
+// ParaView polygon data (.vtp, zlib-compressed binary) of the grains of a DemState asked
 // with outlines: one polygon per grain (a disc as a 24-gon), cell data id,
 // velocity, angular_velocity, broken_bond_fraction.
 void write_particles_vtp(const std::string& path, const bdl::v1::DemState& state);
