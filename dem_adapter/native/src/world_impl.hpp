@@ -546,10 +546,20 @@ struct World::Impl {
     return rotate(p - Vec2{x[i], y[i]}, rot_c[i], -rot_s[i]);
   }
 
-  double effective_mass(std::size_t a, std::size_t b) const {
-    if (driven[a] && !driven[b]) return mass[b];
-    if (driven[b] && !driven[a]) return mass[a];
-    return mass[a] * mass[b] / (mass[a] + mass[b]);
+  // The mass that a force along `dir`, acting at the arms ra and rb from the
+  // centroids, meets: both grains' translation and rotation, a driven grain
+  // being immovable. Off the line of centres, rotation makes it up to some
+  // three times smaller than the translational reduced mass. A dashpot rated
+  // on that larger mass damps its contact beyond the fraction asked for, and
+  // at "critical" damping it blew a ring up (dem_adapter/README.md).
+  double effective_mass(std::size_t a, std::size_t b, Vec2 ra, Vec2 rb, Vec2 dir) const {
+    const auto compliance = [&](std::size_t i, Vec2 r) {
+      if (driven[i]) return 0.0;
+      const double arm = cross(r, dir);
+      return 1 / mass[i] + arm * arm / inertia[i];
+    };
+    const double c = compliance(a, ra) + compliance(b, rb);
+    return c > 0 ? 1 / c : mass[a] * mass[b] / (mass[a] + mass[b]);  // both driven: nothing moves
   }
 
   // ---- the contact law of one grain pair ---------------------------------------
@@ -622,14 +632,6 @@ struct World::Impl {
     };
     kinematics();
 
-    const double meff = effective_mass(a, b);
-    // Without dashpots (the default) the square roots are skipped: 2 * 0 *
-    // sqrt(..) is 0 as well.
-    const double cn =
-        m.normal_viscous_damping == 0 ? 0.0 : 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
-    const double cs =
-        m.shear_viscous_damping == 0 ? 0.0 : 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
-
     double fs = h.fs - m.shear_stiffness * vt * dt;
     double fn_el = m.normal_stiffness * un;
     bool still_bonded = bonded;
@@ -664,6 +666,16 @@ struct World::Impl {
     }
     if (!still_bonded) fn_el = m.normal_stiffness * g.overlap;
 
+    // Rated on the contact's final geometry. Without dashpots (the default)
+    // the effective masses and square roots are skipped.
+    const double cn = m.normal_viscous_damping == 0
+                          ? 0.0
+                          : 2 * m.normal_viscous_damping *
+                                std::sqrt(effective_mass(a, b, ra, rb, n) * m.normal_stiffness);
+    const double cs = m.shear_viscous_damping == 0
+                          ? 0.0
+                          : 2 * m.shear_viscous_damping *
+                                std::sqrt(effective_mass(a, b, ra, rb, t) * m.shear_stiffness);
     double fn = fn_el - cn * vn;
     bool sliding = false;
     double fs_total;
@@ -948,12 +960,17 @@ struct World::Impl {
         const Vec2 vg{vx[i] - omega[i] * r.y, vy[i] + omega[i] * r.x};
         const Vec2 vrel = vg - wl.velocity;
         const double vn = dot(vrel, n), vt = dot(vrel, t);
-        const double meff = mass[i];
+        // The grain's mass along n and t at the contact point (the wall does not move in response).
+        const auto meff = [&](Vec2 dir) {
+          const double arm = cross(r, dir);
+          return driven[i] ? mass[i] : 1 / (1 / mass[i] + arm * arm / inertia[i]);
+        };
         const double cn = m.normal_viscous_damping == 0
                               ? 0.0
-                              : 2 * m.normal_viscous_damping * std::sqrt(meff * m.normal_stiffness);
-        const double cs =
-            m.shear_viscous_damping == 0 ? 0.0 : 2 * m.shear_viscous_damping * std::sqrt(meff * m.shear_stiffness);
+                              : 2 * m.normal_viscous_damping * std::sqrt(meff(n) * m.normal_stiffness);
+        const double cs = m.shear_viscous_damping == 0
+                              ? 0.0
+                              : 2 * m.shear_viscous_damping * std::sqrt(meff(t) * m.shear_stiffness);
         const double fn_el = m.normal_stiffness * g.overlap;
         const double fn = std::max(0.0, fn_el - cn * vn);
         double fs = h.fs - m.shear_stiffness * vt * dt;

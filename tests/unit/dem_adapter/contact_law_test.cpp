@@ -10,7 +10,8 @@
 //    vertex, vertex to face, discs) conserve kinetic energy within 1 %; the
 //    disc contact lasts pi sqrt(m_eff / k_n) (linear spring), and a normal
 //    dashpot of ratio beta gives about the linear restitution
-//    exp(-pi beta / sqrt(1 - beta^2)).
+//    exp(-pi beta / sqrt(1 - beta^2)), also for a corner whose centroid is
+//    off its normal (the dashpot is rated on the mass the contact meets).
 // 4. A grain pressed on a wall (and on another grain) by a constant normal
 //    force, then pulled by a slowly rising tangential force: it starts to slide
 //    at the step where the tangential force reaches friction * F_n, with the
@@ -213,6 +214,60 @@ TEST(ContactLaw, NormalDashpotGivesLinearRestitution) {
   const double beta = 0.1, e = std::exp(-kPi * beta / std::sqrt(1 - beta * beta));
   std::cout << "[ measured ] restitution " << r.v_after / 0.1 << " (linear dashpot theory " << e << ")\n";
   EXPECT_NEAR(r.v_after / 0.1, e, 0.03);
+}
+
+// A corner of a grain dropped onto a frictionless wall at 0.1 m/s, with a
+// normal dashpot: the ratio of the corner's normal velocity after and before.
+double corner_restitution(const Poly& vertices, double beta) {
+  WorldParams p = no_damping();
+  p.material.friction = 0;
+  p.material.normal_viscous_damping = beta;
+  World w(p);
+  Wall floor;
+  floor.point = {0, 0};
+  floor.normal = {0, 1};
+  floor.length = 1;
+  w.add_wall(floor);
+  const Shape shape = Shape::polygon(vertices);
+  // vertices[0], the corner, lies 0.05 mm above the floor.
+  const Vec2 arm = vertices[0] - shape.centroid_offset();
+  w.add_grain(shape, {-arm.x, 0.05e-3 - arm.y, 0}, {0, -0.1});
+  const double dt = w.stable_time_step(0.2);
+  bool touched = false;
+  int after = 0;
+  Vec2 r = arm;
+  for (int k = 0; k < 200000 && after < 5; ++k) {
+    w.step(dt);
+    if (!w.wall_contacts().empty()) {
+      touched = true;
+      r = w.wall_contacts()[0].point - Vec2{w.x()[0], w.y()[0]};
+    } else if (touched) {
+      ++after;
+    }
+  }
+  EXPECT_TRUE(touched);
+  return (w.vy()[0] + w.omega()[0] * r.x) / 0.1;
+}
+
+// The dashpot is rated on the mass the contact meets, rotation included: a
+// corner whose centroid lies off its normal (a 6 x 1 mm bar at 45 degrees,
+// where rotation halves that mass) rebounds as one straight below it (a
+// square), the same right-angled corner on the same law. Rated on the
+// translational mass, the eccentric one was damped at 1.4 times the ratio
+// asked for and rebounded at 0.36 against 0.46 (beta 0.2; 0.75 against 0.81
+// at 0.05); rated on this mass, 0.47 and 0.81.
+TEST(ContactLaw, TheDashpotDampsAnEccentricCornerAsACentredOne) {
+  const double mm = 1e-3;
+  const Poly square{{0, 0}, {mm, mm}, {0, 2 * mm}, {-mm, mm}};
+  const Poly bar{{0, 0}, {6 * mm, 6 * mm}, {5 * mm, 7 * mm}, {-mm, mm}};
+  for (const double beta : {0.05, 0.2}) {
+    const double centred = corner_restitution(square, beta), eccentric = corner_restitution(bar, beta);
+    std::cout << "[ measured ] beta " << beta << ": corner restitution " << centred << " centred, " << eccentric
+              << " eccentric\n";
+    EXPECT_GT(centred, 0.3);
+    EXPECT_LT(centred, 1.0);
+    EXPECT_NEAR(eccentric, centred, 0.02) << "beta " << beta;
+  }
 }
 
 // ---- onset of sliding -------------------------------------------------------------

@@ -48,8 +48,9 @@ struct MaterialParams {
   double friction = 0.6;             // Coulomb coefficient between grains (and walls unless a wall says otherwise)
   double local_damping = 0.1;        // Cundall non-viscous damping coefficient, 0..1
   // Viscous contact dashpots, as fractions of the critical damping
-  // 2 sqrt(m_eff k) of the contact (0 = none). The shear dashpot acts only
-  // while the contact sticks.
+  // 2 sqrt(m_eff k) of the contact (0 = none), m_eff the mass the contact
+  // meets along the dashpot's direction (both grains' translation and
+  // rotation). The shear dashpot acts only while the contact sticks.
   double normal_viscous_damping = 0;
   double shear_viscous_damping = 0;
 };
