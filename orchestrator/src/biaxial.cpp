@@ -356,12 +356,13 @@ void run_biaxial(const Case& c, DemLink& dem, const RunFolder& folder, json& sum
   const v1::DemLoad load = compression_load(side_stress, v);
   ParticleSnapshots particles(folder, c.output.snapshot_every);
   v1::DemState snapshot;
-  const auto snap = [&](std::uint64_t cycle) {
-    if (!particles.due(cycle)) return;
+  // At the start of compression, every snapshot_every cycles and at the end.
+  const auto snap = [&](std::uint64_t cycle, bool last) {
+    if (!particles.due(cycle, last)) return;
     dem.state(snapshot, /*outlines=*/true);
     particles.write(snapshot);
   };
-  snap(st.cycle());  // the specimen at the start of compression
+  snap(st.cycle(), false);
   while (done < compression_cycles) {
     const std::uint64_t n = std::min(every, compression_cycles - done);
     st = dem.run(n, load, dt);
@@ -369,7 +370,7 @@ void run_biaxial(const Case& c, DemLink& dem, const RunFolder& folder, json& sum
     check_finite(st);
     add_row(st);
     record(st, side_stress);
-    snap(st.cycle());
+    snap(st.cycle(), done >= compression_cycles);
     summary["steps"] = st.cycle();  // DEM cycles so far, preparation included
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cps = elapsed > 0 ? static_cast<double>(done) / elapsed : 0;

@@ -216,7 +216,7 @@ void run_permeability(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolder
     change = q_prev != 0 && q != 0 ? std::fabs(q - q_prev) / std::fabs(q) : 1.0;
     if (change <= options.tolerance) {
       steady = true;
-      if (fluid_snaps.enabled() && !fluid_snaps.written_at(st.lbm_step())) fluid_snaps.write(field, st.lbm_step());
+      if (fluid_snaps.due(st.lbm_step(), /*last=*/true)) fluid_snaps.write(field, st.lbm_step());
       break;
     }
     q_prev = q;

@@ -263,7 +263,7 @@ void run_poiseuille(const Case& c, LbmLink& lbm, const RunFolder& folder, json& 
     throw RunError("the field is " + std::to_string(field.nx()) + " x " + std::to_string(field.ny()) +
                    ", the lattice " + std::to_string(conf.nx()) + " x " + std::to_string(conf.ny()));
   }
-  if (snapshots.enabled() && !snapshots.written_at(field.step())) snapshots.write(field, field.step());
+  if (snapshots.due(field.step(), /*last=*/true)) snapshots.write(field, field.step());
 
   const auto profile = extract_profile(field, 0.5 * p.length_m, analytic);
   {

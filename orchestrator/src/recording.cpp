@@ -12,6 +12,7 @@
 #include <cstring>
 #include <cmath>
 #include <filesystem>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -247,17 +248,17 @@ TimeseriesRow dem_status_row(const bdl::v1::DemStatus& st) {
 
 namespace {
 
-// A scalar array, or a vector one of (a, b, 0) per entry.
-std::vector<double> values_of(const google::protobuf::RepeatedField<double>& a,
-                              const google::protobuf::RepeatedField<double>* b = nullptr) {
-  if (!b) return {a.begin(), a.end()};
+// A scalar array as it lies in the message (contiguous: no copy).
+std::span<const double> values_of(const google::protobuf::RepeatedField<double>& a) {
+  return {a.data(), static_cast<std::size_t>(a.size())};
+}
+
+// A vector array of (a, b, 0) per entry, as VTK wants three components.
+std::vector<double> vectors_of(const google::protobuf::RepeatedField<double>& a,
+                               const google::protobuf::RepeatedField<double>& b) {
   std::vector<double> v;
   v.reserve(3 * static_cast<std::size_t>(a.size()));
-  for (int i = 0; i < a.size(); ++i) {
-    v.push_back(a.Get(i));
-    v.push_back(i < b->size() ? b->Get(i) : 0.0);
-    v.push_back(0.0);
-  }
+  for (int i = 0; i < a.size(); ++i) v.insert(v.end(), {a.Get(i), i < b.size() ? b.Get(i) : 0.0, 0.0});
   return v;
 }
 
@@ -278,7 +279,7 @@ void write_fluid_vti(const std::string& path, const bdl::v1::FieldReply& f) {
       << "      <PointData Scalars=\"pressure\" Vectors=\"velocity\">\n";
   vtk::data_array(out, "density", 1, values_of(f.density_kg_m3()));
   vtk::data_array(out, "pressure", 1, values_of(f.pressure_pa()));
-  vtk::data_array(out, "velocity", 3, values_of(f.ux_m_s(), &f.uy_m_s()));
+  vtk::data_array(out, "velocity", 3, vectors_of(f.ux_m_s(), f.uy_m_s()));
   if (f.solid_fraction_size() > 0) vtk::data_array(out, "solid_fraction", 1, values_of(f.solid_fraction()));
   out << "      </PointData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n";
   write_whole(path, out.str());
@@ -308,7 +309,6 @@ void write_particles_vtp(const std::string& path, const bdl::v1::DemState& st) {
     }
     offs.push_back(static_cast<std::int64_t>(conn.size()));
   }
-  const std::vector<std::uint32_t> ids(st.id().begin(), st.id().end());
   std::ostringstream out;
   out << "<?xml version=\"1.0\"?>\n"
       << "<VTKFile type=\"PolyData\" " << vtk::kFileAttributes << ">\n  <PolyData>\n"
@@ -320,8 +320,8 @@ void write_particles_vtp(const std::string& path, const bdl::v1::DemState& st) {
   vtk::data_array(out, "offsets", 1, offs);
   out << "      </Polys>\n"
       << "      <CellData Scalars=\"broken_bond_fraction\" Vectors=\"velocity\">\n";
-  vtk::data_array(out, "id", 1, ids);
-  vtk::data_array(out, "velocity", 3, values_of(st.vx(), &st.vy()));
+  vtk::data_array(out, "id", 1, std::span<const std::uint32_t>(st.id().data(), static_cast<std::size_t>(n)));
+  vtk::data_array(out, "velocity", 3, vectors_of(st.vx(), st.vy()));
   vtk::data_array(out, "angular_velocity", 1, values_of(st.omega()));
   vtk::data_array(out, "broken_bond_fraction", 1, values_of(st.broken_bond_fraction()));
   out << "      </CellData>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";

@@ -673,11 +673,11 @@ void run_sand_production(const Case& c, LbmLink& lbm, DemLink& dem, const RunFol
           timeseries.row(row.values());
           row_mach = 0;
           // A failing run also leaves the state it failed in.
-          if (fluid.due(status.cycle()) || (!failure.empty() && fluid.enabled())) {
+          if (fluid.due(status.cycle(), /*last=*/!failure.empty())) {
             lbm.field(field);
             fluid.write(field, status.cycle());
           }
-          if (particles.due(status.cycle()) || (!failure.empty() && particles.enabled())) {
+          if (particles.due(status.cycle(), /*last=*/!failure.empty())) {
             dem.state(snapshot, /*outlines=*/true);
             particles.write(snapshot);
           }

@@ -123,11 +123,11 @@ void run_sedimentation(const Case& c, LbmLink& lbm, DemLink& dem, const RunFolde
   v1::DemState outlines;
   v1::FieldReply field;
   const auto snapshot = [&](std::uint64_t cycle, bool last) {
-    if (particle_snaps.due(cycle) || (last && particle_snaps.enabled() && !particle_snaps.written_at(cycle))) {
+    if (particle_snaps.due(cycle, last)) {
       dem.state(outlines, /*outlines=*/true);
       particle_snaps.write(outlines);
     }
-    if (fluid_snaps.due(cycle) || (last && fluid_snaps.enabled() && !fluid_snaps.written_at(cycle))) {
+    if (fluid_snaps.due(cycle, last)) {
       lbm.field(field);
       fluid_snaps.write(field, cycle);
     }

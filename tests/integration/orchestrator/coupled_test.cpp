@@ -94,6 +94,8 @@ std::vector<std::string> pvd_files(const fs::path& pvd) { return test::pvd_files
 std::vector<double> vtk_array(const fs::path& file, const std::string& name) {
   return test::vtk_array(slurp(file), name);
 }
+// The name of the fluid snapshot at `count` (a decimal cycle or step), ten digits.
+std::string fluid_file(const std::string& count) { return "fluid_" + std::string(10 - count.size(), '0') + count + ".vti"; }
 
 // `orchestrator report DIR` succeeds and writes these plots into DIR.
 void expect_report(const fs::path& cwd, const fs::path& dir, const std::vector<std::string>& plots) {
@@ -138,7 +140,7 @@ TEST(Coupled, IpcAndTcpGiveIdenticalTrajectoriesAndSnapshots) {
     return last;
   }();
   const std::string end_cycle = last_row.substr(0, last_row.find(','));
-  EXPECT_EQ(fluid.back(), "fluid_" + std::string(10 - end_cycle.size(), '0') + end_cycle + ".vti") << last_row;
+  EXPECT_EQ(fluid.back(), fluid_file(end_cycle)) << last_row;
   EXPECT_EQ(grains.size(), fluid.size());
   EXPECT_EQ(vtk_array(a / "vtk" / grains.back(), "id").size(), 1u);
   // The grain covers a disc's worth of cells: pi d^2 / 4 over h^2 = 122.7.
@@ -168,7 +170,7 @@ TEST(Coupled, APermeabilityRunWritesItsGrainsAndItsSteadyFlow) {
   ASSERT_EQ(grains.size(), 1u);
   ASSERT_FALSE(fluid.empty());
   const std::string steps = std::to_string(s["steps"].get<long>());
-  EXPECT_EQ(fluid.back(), "fluid_" + std::string(10 - steps.size(), '0') + steps + ".vti");
+  EXPECT_EQ(fluid.back(), fluid_file(steps));
   const auto ux = vtk_array(out / "vtk" / fluid.back(), "velocity");  // x, y, z per node
   const auto solid = vtk_array(out / "vtk" / fluid.back(), "solid_fraction");
   ASSERT_EQ(ux.size(), 3 * solid.size());

@@ -130,13 +130,16 @@ class PvdCollection {
 
 // A series of VTK snapshots every `every` cycles (0 = none) in vtk/, listed in
 // one .pvd collection there. The caller asks its server for the data when
-// due() says so, and for the last state of a run when written_at() says it is
-// not there yet.
+// due() says so.
 class SnapshotSeries {
  public:
   bool enabled() const { return every_ > 0; }
-  bool due(std::uint64_t cycle) const { return every_ > 0 && cycle >= next_; }
-  bool written_at(std::uint64_t cycle) const { return last_ && *last_ == cycle; }
+  // A snapshot is due at `cycle` when `every` cycles have passed since the
+  // last one, or, with `last` (the run's final state, or the state it failed
+  // in), when none was written at `cycle` yet.
+  bool due(std::uint64_t cycle, bool last = false) const {
+    return every_ > 0 && (cycle >= next_ || (last && last_ != cycle));
+  }
   // For checkpoints: the next cycle due and the collection's entries.
   std::uint64_t next_due() const { return next_; }
   PvdCollection::Entries entries() const { return pvd_ ? pvd_->entries() : PvdCollection::Entries{}; }
